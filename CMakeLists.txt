@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(drape VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(DRAPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DRAPE_BUILD_TESTS "Build the tests" ON)
+option(DRAPE_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(fmt REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction: the same source gives the same bits on every build.
+add_compile_options(-ffp-contract=off)
+if(DRAPE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The scenes/ folder is compiled into the library so that built-in scenes always work.
+file(GLOB_RECURSE DRAPE_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.toml ${CMAKE_SOURCE_DIR}/scenes/*.obj)
+set(DRAPE_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/builtin_assets.cpp)
+add_custom_command(
+  OUTPUT ${DRAPE_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DSCENES_DIR=${CMAKE_SOURCE_DIR}/scenes -DOUTPUT=${DRAPE_ASSETS_CPP}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_assets.cmake
+  DEPENDS ${DRAPE_ASSETS} ${CMAKE_SOURCE_DIR}/cmake/embed_assets.cmake
+  COMMENT "Embedding scenes/")
+
+add_library(drape
+  src/io/scene.cpp
+  src/io/toml_reader.cpp
+  src/io/obj_reader.cpp
+  src/io/output.cpp
+  src/model/model.cpp
+  src/model/materials.cpp
+  src/model/selectors.cpp
+  src/solvers/forces.cpp
+  src/solvers/symplectic_euler.cpp
+  src/solvers/explicit_euler.cpp
+  src/solvers/verlet.cpp
+  src/solvers/registry.cpp
+  src/collision/collide.cpp
+  src/collision/plane.cpp
+  src/collision/sphere.cpp
+  src/collision/sphere_fit.cpp
+  src/tearing/threshold.cpp
+  src/sim/simulation.cpp
+  ${DRAPE_ASSETS_CPP})
+add_library(drape::drape ALIAS drape)
+target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(drape PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus
+                      tinyobjloader::tinyobjloader fmt::fmt)
+
+add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp)
+set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
+target_link_libraries(drape_cli PRIVATE drape::drape CLI11::CLI11 fmt::fmt)
+
+if(DRAPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DRAPE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,262 @@
+// The drape command line: run, scenes, info, bench. Uses only the public API.
+#include <drape/drape.h>
+
+#include "progress.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <numeric>
+
+namespace fs = std::filesystem;
+using namespace drape;
+
+namespace {
+
+constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
+
+int exit_code(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kInput: return kExitInput;
+    case ErrorKind::kIo: return kExitIo;
+    case ErrorKind::kBlowUp: return kExitBlowUp;
+  }
+  return 1;
+}
+
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const std::string& s : sets) out.push_back(parse_override(s));
+  return out;
+}
+
+bool is_drape_output(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name == "stats.csv" || (name.starts_with("frame_") &&
+                                 (name.ends_with(".obj") || name.ends_with(".obj.part")));
+}
+
+// An empty or new folder is used as is. A non-empty one is refused unless --force, and then
+// only drape's own files in it (frame_*.obj, stats.csv) are removed; nothing else is touched.
+void prepare_output(const fs::path& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: exists and is not a folder", dir.string()));
+  if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
+    if (!force)
+      throw Error(ErrorKind::kIo,
+                  fmt::format("{}: the output folder is not empty; pass --force to replace the "
+                              "drape outputs in it, or choose another with --out DIR",
+                              dir.string()));
+    for (const auto& entry : fs::directory_iterator(dir))
+      if (entry.is_regular_file() && is_drape_output(entry.path())) fs::remove(entry.path());
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(ErrorKind::kIo, fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+}
+
+struct RunOptions {
+  std::string scene = kDefaultScene;
+  std::string out;
+  int frames = 0;
+  std::vector<std::string> sets;
+  bool force = false;
+  bool quiet = false;
+};
+
+int run(const RunOptions& o) {
+  Settings settings = load_scene(o.scene, parse_overrides(o.sets));
+  const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
+  const fs::path dir = !o.out.empty() ? fs::path(o.out)
+                       : !settings.output.dir.empty() ? fs::path(settings.output.dir)
+                                                      : fs::path("out") / settings.name;
+  Simulation sim(settings);  // validates the model before anything is written
+  prepare_output(dir, o.force);
+  const bool write_obj_frames = settings.output.obj;
+  const int every = settings.output.every;
+  const Model& model = sim.model();
+  if (!o.quiet)
+    fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
+               settings.name, settings.source, model.particle_count, model.springs.size(), frames,
+               settings.simulation.fps, sim.dt(), settings.simulation.solver);
+  StatsWriter stats((dir / "stats.csv").string());
+  auto write_frame = [&](int f) {
+    if (write_obj_frames && f % every == 0) write_obj((dir / frame_file_name(f)).string(), model, sim.state());
+    stats.write(sim.stats());
+  };
+  write_frame(0);
+  cli::Progress progress(frames, !o.quiet);
+  const auto begin = std::chrono::steady_clock::now();
+  double step_ms = 0.0;
+  int done = 0;
+  try {
+    for (int f = 1; f <= frames; ++f) {
+      sim.advance_frame();
+      step_ms += sim.stats().step_ms;
+      write_frame(f);
+      done = f;
+      progress.update(f);
+    }
+  } catch (const Error& e) {
+    progress.finish();
+    fmt::print(stderr, "drape: error: {}\n", e.what());
+    fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", done, dir.string());
+    return exit_code(e.kind());
+  }
+  progress.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const FrameStats last = sim.stats();
+  if (!o.quiet) {
+    fmt::print("  frames:          {} ({:.3g} s simulated)\n", frames, last.time);
+    fmt::print("  wall time:       {:.2f} s ({:.2f} ms/frame stepping, {:.2f} ms/frame in all)\n",
+               wall, step_ms / frames, 1e3 * wall / frames);
+    fmt::print("  broken springs:  {}\n", last.broken_springs);
+    fmt::print("  penetrations:    {}\n", last.penetrations);
+    fmt::print("  max strain:      {:.4f}\n", last.max_strain);
+    fmt::print("  output:          {}/ ({}stats.csv)\n", dir.string(),
+               write_obj_frames ? "frame_NNNN.obj, " : "");
+  }
+  return 0;
+}
+
+int list_scenes() {
+  for (const BuiltinScene& s : builtin_scenes())
+    fmt::print("{:<10} {}{}\n", s.name, s.description, s.name == kDefaultScene ? " (default)" : "");
+  return 0;
+}
+
+int info(const std::string& scene, const std::vector<std::string>& sets) {
+  const Settings s = load_scene(scene, parse_overrides(sets));
+  const Simulation sim(s);
+  const Model& m = sim.model();
+  std::size_t by_kind[3] = {0, 0, 0};
+  for (SpringKind k : m.springs.kind) ++by_kind[int(k)];
+  fmt::print("scene:       {} ({})\n", s.name, s.source);
+  if (!s.description.empty()) fmt::print("             {}\n", s.description);
+  if (s.cloth.is_grid())
+    fmt::print("cloth:       grid {} x {}, {} x {} m\n", s.cloth.nu, s.cloth.nv, s.cloth.width, s.cloth.height);
+  else
+    fmt::print("cloth:       mesh {}\n", s.cloth.mesh);
+  fmt::print("particles:   {}\n", m.particle_count);
+  fmt::print("springs:     {} ({} structural, {} shear, {} bending)\n", m.springs.size(), by_kind[0],
+             by_kind[1], by_kind[2]);
+  fmt::print("triangles:   {}\n", m.triangles.size() / 3);
+  fmt::print("mass:        {:.6g} kg ({} kg/m^2)\n", m.total_mass, s.material.density);
+  fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps)\n", s.simulation.solver, sim.dt(),
+             s.simulation.fps, s.simulation.substeps);
+  fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
+  fmt::print("pinned:      {} particles\n", m.pinned.size());
+  for (const ColliderSettings& c : s.colliders) {
+    if (c.type == ColliderType::kPlane)
+      fmt::print("collider:    plane through ({}, {}, {}) normal ({}, {}, {}), friction {}\n", c.point.x(),
+                 c.point.y(), c.point.z(), c.normal.x(), c.normal.y(), c.normal.z(), c.friction);
+    else
+      fmt::print("collider:    sphere centre ({:.4g}, {:.4g}, {:.4g}) radius {:.4g} m{}, friction {}\n",
+                 c.center.x(), c.center.y(), c.center.z(), c.radius,
+                 c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh), c.friction);
+  }
+  if (s.tearing.enabled)
+    fmt::print("tearing:     max_force {} N, max_strain {}\n", s.tearing.max_force, s.tearing.max_strain);
+  return 0;
+}
+
+struct BenchOptions {
+  std::string scene = kDefaultScene;
+  int grid = 70;
+  std::string solver;
+  int frames = 30;
+  int repeats = 3;
+};
+
+// Times the step loop (no output). Substeps grow with the grid so that the explicit integrators
+// stay stable: their limit dt ~ sqrt(m/k) shrinks like the spacing when k is kept per width.
+int bench(const BenchOptions& o) {
+  Settings base = load_scene(o.scene);
+  std::vector<Override> sets;
+  if (base.cloth.is_grid()) {
+    const int substeps = int(std::ceil(base.simulation.substeps * double(o.grid - 1) /
+                                       double(std::max(base.cloth.nu, base.cloth.nv) - 1)));
+    sets.push_back({"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)});
+    sets.push_back({"simulation.substeps", std::to_string(std::max(1, substeps))});
+  }
+  if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
+  const Settings s = load_scene(o.scene, sets);
+  std::vector<double> ms_per_frame;
+  std::size_t particles = 0, springs = 0;
+  for (int r = 0; r < o.repeats; ++r) {
+    Simulation sim(s);
+    particles = sim.model().particle_count;
+    springs = sim.model().springs.size();
+    sim.advance_frame();  // warm-up
+    const auto begin = std::chrono::steady_clock::now();
+    for (int f = 0; f < o.frames; ++f) sim.advance_frame();
+    ms_per_frame.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count() / o.frames);
+  }
+  std::sort(ms_per_frame.begin(), ms_per_frame.end());
+  const double median = ms_per_frame[ms_per_frame.size() / 2];
+  const double steps_per_s = s.simulation.substeps * 1e3 / median;
+  fmt::print("scene {} grid {}x{} solver {}: {} particles, {} springs, {} substeps/frame\n", s.name,
+             s.cloth.nu, s.cloth.nv, s.simulation.solver, particles, springs, s.simulation.substeps);
+  fmt::print("  {:.3f} ms/frame (median of {} x {} frames), {:.3f} ms/step, {:.3g} particle-steps/s\n",
+             median, o.repeats, o.frames, median / s.simulation.substeps, steps_per_s * double(particles));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"drape: a cloth simulator"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "drape 0.1.0");
+
+  RunOptions run_opts;
+  CLI::App* run_cmd = app.add_subcommand("run", "run a scene and write OBJ frames and stats.csv");
+  run_cmd->add_option("scene", run_opts.scene, "scene file or built-in name (default: drape)");
+  run_cmd->add_option("--out,-o", run_opts.out, "output folder (default: [output] dir or out/<scene>)");
+  run_cmd->add_option("--frames,-n", run_opts.frames, "number of frames (default: duration x fps)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--set,-s", run_opts.sets, "override a scene key: key.path=value (repeatable)");
+  run_cmd->add_flag("--force,-f", run_opts.force, "replace drape outputs in a non-empty folder");
+  run_cmd->add_flag("--quiet,-q", run_opts.quiet, "no progress bar and no summary");
+
+  CLI::App* scenes_cmd = app.add_subcommand("scenes", "list the built-in scenes");
+
+  std::string info_scene;
+  std::vector<std::string> info_sets;
+  CLI::App* info_cmd = app.add_subcommand("info", "print a scene's particles, springs, dt and mass");
+  info_cmd->add_option("scene", info_scene, "scene file or built-in name")->required();
+  info_cmd->add_option("--set,-s", info_sets, "override a scene key: key.path=value");
+
+  BenchOptions bench_opts;
+  CLI::App* bench_cmd = app.add_subcommand("bench", "time the step loop");
+  bench_cmd->add_option("--scene", bench_opts.scene, "scene to time (default: drape)");
+  bench_cmd->add_option("--grid", bench_opts.grid, "grid size N (N x N particles)")->check(CLI::Range(2, 4096));
+  bench_cmd->add_option("--solver", bench_opts.solver, "solver name");
+  bench_cmd->add_option("--frames", bench_opts.frames, "timed frames per repeat")->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--repeats", bench_opts.repeats, "repeats (the median is printed)")
+      ->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitInput;
+  }
+  try {
+    if (*run_cmd) return run(run_opts);
+    if (*scenes_cmd) return list_scenes();
+    if (*info_cmd) return info(info_scene, info_sets);
+    if (*bench_cmd) return bench(bench_opts);
+  } catch (const Error& e) {
+    fmt::print(stderr, "drape: error: {}\n", e.what());
+    return exit_code(e.kind());
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "drape: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,10 @@
+// drape: a cloth simulator. The public API, in pipeline order.
+#pragma once
+
+#include <drape/error.h>
+#include <drape/settings.h>
+#include <drape/scene.h>
+#include <drape/model.h>
+#include <drape/state.h>
+#include <drape/simulation.h>
+#include <drape/output.h>

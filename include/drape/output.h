@@ -1,0 +1,37 @@
+// Run outputs: one OBJ per frame and stats.csv.
+#pragma once
+
+#include <drape/model.h>
+#include <drape/simulation.h>
+#include <drape/state.h>
+
+#include <cstdio>
+#include <string>
+
+namespace drape {
+
+// Writes positions, smooth normals, UVs and the faces not torn. Throws Error(kIo).
+void write_obj(const std::string& path, const Model& model, const State& state);
+
+// Faces whose edges all still hold a spring (the ones write_obj keeps).
+std::size_t intact_triangle_count(const Model& model, const State& state);
+
+// stats.csv, one row per frame, flushed after each row so a stopped run leaves a valid file.
+class StatsWriter {
+ public:
+  explicit StatsWriter(const std::string& path);  // throws Error(kIo)
+  ~StatsWriter();
+  StatsWriter(const StatsWriter&) = delete;
+  StatsWriter& operator=(const StatsWriter&) = delete;
+  void write(const FrameStats& s);
+  static const char* header();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+// The name of frame `frame`'s OBJ inside the output folder ("frame_0042.obj").
+std::string frame_file_name(int frame);
+
+}  // namespace drape

@@ -1,0 +1,107 @@
+// Settings: what the user asked for, validated once (by the scene loader), with defaults and
+// units at the declaration. Nothing here is derived; the model (model.h) is built from it.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace drape {
+
+using Vec3 = Eigen::Vector3d;
+
+struct SimulationSettings {
+  double duration = 5.0;  // s, simulated time of a run
+  int fps = 60;           // frames per second (one output frame each)
+  int substeps = 80;      // solver steps per frame: dt = 1 / (fps * substeps)
+  std::string solver = "symplectic-euler";
+  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
+
+  double dt() const { return 1.0 / (double(fps) * double(substeps)); }
+  int frame_count() const;  // frames in `duration` (rounded to nearest)
+};
+
+// A fabric's constitutive parameters, all per unit width or area so that they do not depend on
+// the grid: model.cpp maps them onto springs by each spring's share of the sheet.
+struct MaterialSettings {
+  std::string name = "default";
+  double density = 0.2;     // kg/m^2, areal density
+  double stretch = 500.0;   // N/m, membrane stretch modulus (force per width per unit strain)
+  double shear = 50.0;      // N/m, in-plane shear modulus (crossed diagonal springs)
+  double bend = 5.0;        // N/m, modulus of the report's skip-one bending springs
+  double damping = 0.005;   // N*s/m, viscous modulus along springs (force per width per strain/s)
+  double drag = 0.05;       // N*s/m^3 = kg/(m^2 s), air drag per unit area and velocity
+};
+
+struct ClothSettings {
+  // Either a rectangular grid (mesh empty) or a triangle mesh read from an OBJ file.
+  int nu = 70;                    // particles along the width (u axis, columns)
+  int nv = 70;                    // particles along the height (v axis, rows, row 0 = top)
+  double width = 1.0;             // m, along u
+  double height = 1.0;            // m, along v
+  Vec3 center{0.0, 1.0, 0.0};     // m, centre of the sheet (grid) or translation (mesh)
+  Vec3 u_axis{1.0, 0.0, 0.0};     // direction of the columns (unit after validation)
+  Vec3 v_axis{0.0, 0.0, 1.0};     // direction from row 0 to the last row (unit, orthogonal to u)
+  std::string mesh;               // path of an OBJ triangle mesh, resolved against the scene
+  double mesh_scale = 1.0;        // mesh coordinates are multiplied by this, then translated
+  bool is_grid() const { return mesh.empty(); }
+};
+
+enum class ColliderType { kPlane, kSphere };
+
+struct ColliderSettings {
+  ColliderType type = ColliderType::kPlane;
+  Vec3 point{0.0, 0.0, 0.0};   // plane: a point on it (m)
+  Vec3 normal{0.0, 1.0, 0.0};  // plane: outward unit normal
+  Vec3 center{0.0, 0.0, 0.0};  // sphere: centre (m); fitted when `mesh` is given
+  double radius = 0.5;         // sphere: radius (m); fitted when `mesh` is given
+  std::string mesh;            // sphere: OBJ whose vertices are fitted by a sphere
+  double friction = 0.5;       // Coulomb coefficient, 0 = frictionless
+  double restitution = 0.0;    // normal velocity kept after impact, 0 = inelastic
+  double thickness = 0.005;    // m, contact offset: particles are kept this far out
+};
+
+// Particles chosen by selectors such as "corner:top-left", "row:0", "col:3", "index:17", "all".
+struct PinSettings {
+  std::vector<std::string> select;
+};
+
+// The selected particles move kinematically with velocity speed*direction for t in [start, end].
+struct MotionSettings {
+  std::vector<std::string> select;
+  Vec3 direction{1.0, 0.0, 0.0};  // unit after validation
+  double speed = 0.1;             // m/s
+  double start = 0.0;             // s
+  double end = 1.0;               // s
+};
+
+struct TearingSettings {
+  bool enabled = false;
+  double max_force = 0.0;   // N, elastic force above which a spring breaks (0 = no force limit)
+  double max_strain = 0.0;  // strain (dL/L) above which a spring breaks (0 = no strain limit)
+};
+
+struct OutputSettings {
+  std::string dir;      // output folder; empty = "out/<scene name>"
+  bool obj = true;      // one OBJ per written frame
+  int every = 1;        // write an OBJ every N frames (stats.csv gets every frame)
+};
+
+struct Settings {
+  std::string name = "scene";   // scene name (file stem or built-in name)
+  std::string description;      // one line, shown by `drape scenes`
+  std::string source;           // where it came from, for messages ("scenes/drape.toml")
+  std::string base_dir;         // folder that relative paths resolve against ("" = built-in)
+  SimulationSettings simulation;
+  ClothSettings cloth;
+  MaterialSettings material;
+  std::vector<ColliderSettings> colliders;
+  std::vector<PinSettings> pins;
+  std::vector<MotionSettings> motions;
+  TearingSettings tearing;
+  OutputSettings output;
+};
+
+}  // namespace drape

@@ -1,0 +1,79 @@
+// The simulation: settings -> model -> state, and the step that advances the state.
+#pragma once
+
+#include <drape/model.h>
+#include <drape/settings.h>
+#include <drape/state.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace drape {
+
+// What stats.csv records for one frame. Energies in joules.
+struct FrameStats {
+  int frame = 0;
+  double time = 0.0;        // s
+  double kinetic = 0.0;     // J, sum 1/2 m v^2 over free particles
+  double potential = 0.0;   // J, gravitational, -sum m g.x (zero at the origin)
+  double elastic = 0.0;     // J, sum 1/2 k (L - l)^2 over unbroken springs
+  double total = 0.0;       // J
+  double max_strain = 0.0;  // max (L - l)/l over unbroken structural springs
+  std::size_t broken_springs = 0;
+  std::size_t penetrations = 0;  // free particles inside a collider's surface
+  double step_ms = 0.0;          // wall time of the frame's steps
+};
+
+// The names `simulation.solver` accepts, in the order `drape info` lists them.
+std::vector<std::string> solver_names();
+
+class Solver;
+struct StepContext;
+
+class Simulation {
+ public:
+  // Builds the model and the initial state; throws Error(kInput) for a bad scene.
+  explicit Simulation(Settings settings);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // One solver step of dt: kinematics, solve, collide, tear.
+  void step();
+  // `substeps` steps, then the blow-up check: throws Error(kBlowUp) naming the frame.
+  void advance_frame();
+
+  FrameStats stats() const;  // of the current state (step_ms of the last frame)
+  // Total force (N) that pins and scripted particles exert on the rest of the cloth, from the
+  // last step's force evaluation. At rest it balances the weight.
+  Vec3 pin_reaction() const;
+  // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
+  std::size_t count_penetrations() const;
+
+  const Settings& settings() const { return settings_; }
+  const Model& model() const { return model_; }
+  const State& state() const { return state_; }
+  State& mutable_state() { return state_; }
+  int frame() const { return frame_; }
+  double dt() const { return settings_.simulation.dt(); }
+
+ private:
+  void stage_kinematics(double t0, double dt);
+  void stage_collide();
+  void stage_tear();
+  void check_blow_up() const;
+
+  Settings settings_;
+  Model model_;
+  State state_;
+  std::unique_ptr<Solver> solver_;
+  std::unique_ptr<StepContext> context_;
+  std::vector<std::uint8_t> kinematic_;  // per particle: pinned or moved this step
+  double energy_limit_ = 0.0;            // J: kinetic energy above this is a blow-up
+  double last_frame_ms_ = 0.0;
+  int frame_ = 0;
+  std::int64_t steps_ = 0;  // steps taken; time = steps * dt
+};
+
+}  // namespace drape

@@ -1,0 +1,26 @@
+// An infinite plane through `point` with outward `normal`: signed distance (x - p) . n.
+#include "collision/collider.h"
+
+namespace drape::detail {
+
+void collide_plane(const ColliderSettings& c, State& s) {
+  const double nx = c.normal.x(), ny = c.normal.y(), nz = c.normal.z();
+  const double offset = c.point.dot(c.normal) + c.thickness;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (s.inv_mass[i] == 0.0) continue;
+    const double phi = s.x[i] * nx + s.y[i] * ny + s.z[i] * nz - offset;
+    if (phi < 0.0) respond(s, i, phi, nx, ny, nz, c.friction, c.restitution);
+  }
+}
+
+std::size_t count_inside_plane(const ColliderSettings& c, const State& s) {
+  const double offset = c.point.dot(c.normal);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (s.inv_mass[i] != 0.0 &&
+        s.x[i] * c.normal.x() + s.y[i] * c.normal.y() + s.z[i] * c.normal.z() - offset < -1e-9)
+      ++count;
+  return count;
+}
+
+}  // namespace drape::detail

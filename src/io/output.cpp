@@ -1,0 +1,100 @@
+#include <drape/error.h>
+#include <drape/output.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
+
+namespace drape {
+
+namespace {
+
+bool triangle_intact(const Model& m, const State& s, std::size_t t) {
+  for (int e = 0; e < 3; ++e) {
+    const std::int32_t spring = m.triangle_springs[3 * t + std::size_t(e)];
+    if (spring >= 0 && s.broken[std::size_t(spring)]) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string frame_file_name(int frame) { return fmt::format("frame_{:04d}.obj", frame); }
+
+std::size_t intact_triangle_count(const Model& model, const State& state) {
+  std::size_t n = 0;
+  for (std::size_t t = 0; t < model.triangles.size() / 3; ++t) n += triangle_intact(model, state, t);
+  return n;
+}
+
+void write_obj(const std::string& path, const Model& m, const State& s) {
+  const std::size_t n = m.particle_count, tris = m.triangles.size() / 3;
+  // Smooth normals: area-weighted sums of the intact faces' normals (the cross product's length
+  // is twice the area, so summing cross products weights by area).
+  std::vector<double> nx(n, 0.0), ny(n, 0.0), nz(n, 0.0);
+  std::vector<bool> intact(tris);
+  for (std::size_t t = 0; t < tris; ++t) {
+    intact[t] = triangle_intact(m, s, t);
+    if (!intact[t]) continue;
+    const std::int32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    const double ex = s.x[b] - s.x[a], ey = s.y[b] - s.y[a], ez = s.z[b] - s.z[a];
+    const double fx = s.x[c] - s.x[a], fy = s.y[c] - s.y[a], fz = s.z[c] - s.z[a];
+    const double cx = ey * fz - ez * fy, cy = ez * fx - ex * fz, cz = ex * fy - ey * fx;
+    for (std::int32_t v : {a, b, c}) nx[v] += cx, ny[v] += cy, nz[v] += cz;
+  }
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "# drape frame: {} particles, {} faces\n", n, tris);
+  for (std::size_t i = 0; i < n; ++i)
+    fmt::format_to(std::back_inserter(out), "v {:.9g} {:.9g} {:.9g}\n", s.x[i], s.y[i], s.z[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double len = std::sqrt(nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
+    const double inv = len > 0.0 ? 1.0 / len : 0.0;
+    fmt::format_to(std::back_inserter(out), "vn {:.6f} {:.6f} {:.6f}\n", nx[i] * inv,
+                   len > 0.0 ? ny[i] * inv : 1.0, nz[i] * inv);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    fmt::format_to(std::back_inserter(out), "vt {:.6f} {:.6f}\n", m.u[i], m.v[i]);
+  for (std::size_t t = 0; t < tris; ++t) {
+    if (!intact[t]) continue;
+    const std::int32_t a = m.triangles[3 * t] + 1, b = m.triangles[3 * t + 1] + 1,
+                       c = m.triangles[3 * t + 2] + 1;
+    fmt::format_to(std::back_inserter(out), "f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", a, b, c);
+  }
+  // Written beside the target and renamed, so a stopped run never leaves half a frame.
+  const std::string tmp = path + ".part";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", tmp, std::strerror(errno)));
+  const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  if (std::fclose(f) != 0 || !ok)
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", tmp, std::strerror(errno)));
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(ErrorKind::kIo, fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+}
+
+const char* StatsWriter::header() {
+  return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,penetrations,step_ms";
+}
+
+StatsWriter::StatsWriter(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  fmt::print(file_, "{}\n", header());
+  std::fflush(file_);
+}
+
+StatsWriter::~StatsWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void StatsWriter::write(const FrameStats& s) {
+  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{:.3f}\n", s.frame, s.time,
+             s.kinetic, s.potential, s.elastic, s.total, s.max_strain, s.broken_springs,
+             s.penetrations, s.step_ms);
+  if (std::fflush(file_) != 0)
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+}
+
+}  // namespace drape

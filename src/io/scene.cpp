@@ -1,0 +1,372 @@
+// Scene files: TOML text -> Settings, validated once. Every key is documented in docs/scenes.md.
+#include <drape/error.h>
+#include <drape/scene.h>
+#include <drape/simulation.h>
+
+#include "collision/sphere_fit.h"
+#include "io/assets.h"
+#include "io/obj_reader.h"
+#include "io/toml_reader.h"
+#include "model/materials.h"
+#include "model/selectors.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+namespace drape {
+
+using detail::Range;
+using detail::TableReader;
+
+namespace {
+
+const std::vector<std::string> kSections = {"description", "simulation", "cloth",    "material",
+                                            "collider",    "pin",        "motion",   "tearing",
+                                            "output"};
+
+const toml::table& section_table(const toml::table& root, const std::string& key,
+                                 const std::string& source) {
+  static const toml::table empty;
+  const toml::node* n = root.get(key);
+  if (!n) return empty;
+  if (!n->is_table())
+    throw Error(ErrorKind::kInput, fmt::format("{}: [{}] must be a table", detail::where(*n, source), key));
+  return *n->as_table();
+}
+
+// [[name]] arrays of tables; a single [name] table is accepted as an array of one.
+std::vector<const toml::table*> table_array(const toml::table& root, const std::string& key,
+                                            const std::string& source) {
+  std::vector<const toml::table*> out;
+  const toml::node* n = root.get(key);
+  if (!n) return out;
+  if (const toml::table* t = n->as_table()) return {t};
+  const toml::array* a = n->as_array();
+  if (a)
+    for (const toml::node& e : *a) {
+      if (!e.is_table()) a = nullptr;
+      else out.push_back(e.as_table());
+    }
+  if (!a)
+    throw Error(ErrorKind::kInput, fmt::format("{}: {} must be written as [[{}]] tables",
+                                               detail::where(*n, source), key, key));
+  return out;
+}
+
+void read_simulation(const toml::table& t, const std::string& source, SimulationSettings& s) {
+  TableReader r(t, "simulation", source);
+  r.read("duration", s.duration, Range::closed(1e-6, 1e6));
+  r.read("fps", s.fps, Range::closed(1, 10000));
+  r.read("substeps", s.substeps, Range::closed(1, 1000000));
+  r.read("solver", s.solver, solver_names());
+  r.read("gravity", s.gravity);
+  r.finish();
+}
+
+void read_material_fields(TableReader& r, MaterialSettings& m) {
+  r.read("density", m.density, Range::positive());
+  r.read("stretch", m.stretch, Range::non_negative());
+  r.read("shear", m.shear, Range::non_negative());
+  r.read("bend", m.bend, Range::non_negative());
+  r.read("damping", m.damping, Range::non_negative());
+  r.read("drag", m.drag, Range::non_negative());
+}
+
+void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
+                          const Settings& s) {
+  try {
+    (void)read_asset(s.base_dir, path, s.source);
+  } catch (const Error& e) {
+    r.fail(key, e.what());
+  }
+}
+
+void read_cloth(const toml::table& t, Settings& s) {
+  ClothSettings& c = s.cloth;
+  TableReader r(t, "cloth", s.source);
+  r.read_pair("grid", c.nu, c.nv, Range::closed(2, 4096));
+  r.read_pair("size", c.width, c.height, Range::positive());
+  r.read("center", c.center);
+  r.read("u_axis", c.u_axis, true);
+  r.read("v_axis", c.v_axis, true);
+  r.read("mesh", c.mesh);
+  r.read("scale", c.mesh_scale, Range::positive());
+  std::string material;
+  r.read("material", material, detail::material_names());
+  if (!material.empty()) s.material = *detail::find_material(material);
+  if (!c.mesh.empty()) {
+    if (r.has("grid") || r.has("size")) r.fail("mesh", "give either `mesh` or `grid`/`size`, not both");
+    check_readable_asset(r, "mesh", c.mesh, s);
+  }
+  c.u_axis.normalize();
+  c.v_axis.normalize();
+  if (std::abs(c.u_axis.dot(c.v_axis)) > 1e-6)
+    r.fail("v_axis", "must be perpendicular to u_axis");
+  r.finish();
+}
+
+void read_material(const toml::table& t, const std::string& source, MaterialSettings& m) {
+  TableReader r(t, "material", source);
+  read_material_fields(r, m);
+  r.finish();
+}
+
+ColliderSettings read_collider(const toml::table& t, const std::string& section, const Settings& s) {
+  ColliderSettings c;
+  TableReader r(t, section, s.source);
+  std::string type;
+  r.read("type", type, {"plane", "sphere"});
+  if (type.empty()) r.fail("type", "missing; give type = \"plane\" or \"sphere\"");
+  r.read("friction", c.friction, Range::non_negative());
+  r.read("restitution", c.restitution, Range::closed(0.0, 1.0));
+  r.read("thickness", c.thickness, Range::non_negative());
+  if (type == "plane") {
+    c.type = ColliderType::kPlane;
+    r.read("point", c.point);
+    r.read("normal", c.normal, true);
+    c.normal.normalize();
+  } else {
+    c.type = ColliderType::kSphere;
+    r.read("center", c.center);
+    r.read("radius", c.radius, Range::positive());
+    r.read("mesh", c.mesh);
+    if (!c.mesh.empty()) {
+      if (r.has("center") || r.has("radius"))
+        r.fail("mesh", "give either `mesh` or `center` and `radius`, not both");
+      check_readable_asset(r, "mesh", c.mesh, s);
+      const std::string who = c.mesh;
+      const detail::TriangleMesh mesh = detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), who);
+      detail::SphereFit fit;
+      if (!detail::fit_sphere(mesh.positions, fit))
+        r.fail("mesh", fmt::format("'{}' does not define a sphere (too few or coplanar vertices)", who));
+      if (fit.rms_error > 0.05 * fit.radius)
+        r.fail("mesh", fmt::format("'{}' is not close to a sphere (RMS error {:.3g} m for radius {:.3g} m)",
+                                   who, fit.rms_error, fit.radius));
+      c.center = fit.center;
+      c.radius = fit.radius;
+    }
+  }
+  r.finish();
+  return c;
+}
+
+// Selectors are checked here, with the file position, when the cloth is a grid; a mesh's
+// vertex count is known only once the model is built, which checks index ranges again.
+void read_selectors(TableReader& r, std::vector<std::string>& select, const Settings& s) {
+  r.read_strings("select", select);
+  if (select.empty()) r.fail("select", "missing; e.g. select = \"corner:top-left\"");
+  const int nu = s.cloth.is_grid() ? s.cloth.nu : 0, nv = s.cloth.is_grid() ? s.cloth.nv : 0;
+  const std::size_t count = s.cloth.is_grid() ? std::size_t(nu) * std::size_t(nv) : 1u << 30;
+  for (const std::string& sel : select) {
+    const detail::Selection found = detail::resolve_selector(sel, nu, nv, count);
+    if (!found.error.empty()) r.fail("select", found.error);
+  }
+}
+
+PinSettings read_pin(const toml::table& t, const std::string& section, const Settings& s) {
+  PinSettings p;
+  TableReader r(t, section, s.source);
+  read_selectors(r, p.select, s);
+  r.finish();
+  return p;
+}
+
+MotionSettings read_motion(const toml::table& t, const std::string& section, const Settings& s) {
+  MotionSettings m;
+  TableReader r(t, section, s.source);
+  read_selectors(r, m.select, s);
+  r.read("direction", m.direction, true);
+  m.direction.normalize();
+  r.read("speed", m.speed, Range::non_negative());
+  r.read("start", m.start, Range::non_negative());
+  r.read("end", m.end, Range::non_negative());
+  if (m.end <= m.start) r.fail("end", fmt::format("must be after start ({} s)", m.start));
+  r.finish();
+  return m;
+}
+
+void read_tearing(const toml::table& t, const std::string& source, TearingSettings& tear) {
+  TableReader r(t, "tearing", source);
+  tear.enabled = true;  // writing a [tearing] section turns it on unless enabled = false
+  r.read("enabled", tear.enabled);
+  r.read("max_force", tear.max_force, Range::non_negative());
+  r.read("max_strain", tear.max_strain, Range::non_negative());
+  if (tear.enabled && tear.max_force == 0.0 && tear.max_strain == 0.0)
+    r.fail("max_force", "tearing is enabled but neither max_force nor max_strain is set (> 0)");
+  r.finish();
+}
+
+void read_output(const toml::table& t, const std::string& source, OutputSettings& o) {
+  TableReader r(t, "output", source);
+  r.read("dir", o.dir);
+  r.read("obj", o.obj);
+  r.read("every", o.every, Range::closed(1, 1e9));
+  r.finish();
+}
+
+// Walks `path` ("collider.0.friction") into the document, creating tables as needed, and sets
+// the value. Array segments are indices.
+void apply_override(toml::table& root, const Override& o) {
+  const std::string source = fmt::format("--set {}={}", o.path, o.value);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + o.value, source);
+  } catch (const toml::parse_error&) {
+    parsed.insert("v", o.value);  // not TOML: take it as a plain string
+  }
+  if (!parsed.contains("v") || parsed.size() != 1)
+    throw Error(ErrorKind::kInput, fmt::format("{}: the value must be one TOML value", source));
+  std::vector<std::string> segments;
+  std::stringstream ss(o.path);
+  for (std::string seg; std::getline(ss, seg, '.');) {
+    if (seg.empty()) throw Error(ErrorKind::kInput, fmt::format("{}: empty key in the path", source));
+    segments.push_back(seg);
+  }
+  toml::node* current = &root;
+  for (std::size_t i = 0; i + 1 < segments.size(); ++i) {
+    const std::string& seg = segments[i];
+    toml::node* next = nullptr;
+    if (toml::table* t = current->as_table()) {
+      if (!t->contains(seg)) t->insert(seg, toml::table{});
+      next = t->get(seg);
+    } else if (toml::array* a = current->as_array()) {
+      char* end = nullptr;
+      const long index = std::strtol(seg.c_str(), &end, 10);
+      if (*end != '\0' || index < 0 || std::size_t(index) >= a->size())
+        throw Error(ErrorKind::kInput,
+                    fmt::format("{}: '{}' is not an index of the {} entries there", source, seg,
+                                a->size()));
+      next = a->get(std::size_t(index));
+    }
+    if (!next || !(next->is_table() || next->is_array()))
+      throw Error(ErrorKind::kInput, fmt::format("{}: '{}' is not a table", source, seg));
+    current = next;
+  }
+  toml::table* target = current->as_table();
+  if (!target)
+    throw Error(ErrorKind::kInput, fmt::format("{}: the last key must name a table entry", source));
+  target->insert_or_assign(segments.back(), std::move(*parsed.get("v")));
+}
+
+}  // namespace
+
+Override parse_override(std::string_view text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    throw Error(ErrorKind::kInput,
+                fmt::format("--set {}: expected key.path=value, e.g. simulation.substeps=40", text));
+  return {std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
+}
+
+Settings load_scene_text(std::string_view toml_text, const std::string& source,
+                         const std::string& name, const std::string& base_dir,
+                         const std::vector<Override>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw Error(ErrorKind::kInput, fmt::format("{}:{}:{}: {}", source, e.source().begin.line,
+                                               e.source().begin.column, e.description()));
+  }
+  for (const Override& o : overrides) apply_override(root, o);
+
+  Settings s;
+  s.name = name;
+  s.source = source;
+  s.base_dir = base_dir;
+  TableReader top(root, "", source);
+  top.read("description", s.description);
+  for (const std::string& key : kSections) top.has(key);  // known top-level keys
+  top.finish();
+
+  read_simulation(section_table(root, "simulation", source), source, s.simulation);
+  read_cloth(section_table(root, "cloth", source), s);
+  read_material(section_table(root, "material", source), source, s.material);
+  const auto colliders = table_array(root, "collider", source);
+  for (std::size_t i = 0; i < colliders.size(); ++i)
+    s.colliders.push_back(read_collider(*colliders[i], fmt::format("collider[{}]", i), s));
+  const auto pins = table_array(root, "pin", source);
+  for (std::size_t i = 0; i < pins.size(); ++i)
+    s.pins.push_back(read_pin(*pins[i], fmt::format("pin[{}]", i), s));
+  const auto motions = table_array(root, "motion", source);
+  for (std::size_t i = 0; i < motions.size(); ++i)
+    s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
+  if (root.contains("tearing")) read_tearing(section_table(root, "tearing", source), source, s.tearing);
+  read_output(section_table(root, "output", source), source, s.output);
+  return s;
+}
+
+Settings load_scene(const std::string& path_or_name, const std::vector<Override>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_regular_file(path_or_name, ec)) {
+    std::ifstream in(path_or_name, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in) throw Error(ErrorKind::kInput, fmt::format("{}: cannot read the file", path_or_name));
+    const fs::path p(path_or_name);
+    const std::string base = p.parent_path().empty() ? "." : p.parent_path().string();
+    return load_scene_text(text.str(), path_or_name, p.stem().string(), base, overrides);
+  }
+  if (const auto* asset = detail::find_embedded_asset(path_or_name + ".toml")) {
+    const std::string_view text(reinterpret_cast<const char*>(asset->data), asset->size);
+    return load_scene_text(text, fmt::format("<built-in {}>", path_or_name), path_or_name, "",
+                           overrides);
+  }
+  std::vector<std::string> names;
+  for (const BuiltinScene& b : builtin_scenes()) names.push_back(b.name);
+  const std::string near = detail::closest_match(path_or_name, names);
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw Error(ErrorKind::kInput,
+              fmt::format("{}: no such scene file or built-in scene{}; built-in scenes: {}",
+                          path_or_name, near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near),
+                          list));
+}
+
+std::vector<BuiltinScene> builtin_scenes() {
+  std::vector<BuiltinScene> out;
+  for (auto* a = detail::embedded_assets_begin(); a != detail::embedded_assets_end(); ++a) {
+    const std::string_view path(a->path);
+    if (path.find('/') != std::string_view::npos || !path.ends_with(".toml")) continue;
+    const std::string name(path.substr(0, path.size() - 5));
+    std::string description;
+    try {
+      const toml::table t = toml::parse(
+          std::string_view(reinterpret_cast<const char*>(a->data), a->size), name);
+      description = t["description"].value_or(std::string());
+    } catch (const toml::parse_error&) {
+      description = "(does not parse)";
+    }
+    out.push_back({name, description});
+  }
+  return out;
+}
+
+std::string read_asset(const std::string& base_dir, const std::string& relative_path,
+                       const std::string& who) {
+  namespace fs = std::filesystem;
+  if (base_dir.empty() && !fs::path(relative_path).is_absolute()) {
+    const std::string normal = fs::path(relative_path).lexically_normal().generic_string();
+    if (const auto* asset = detail::find_embedded_asset(normal))
+      return std::string(reinterpret_cast<const char*>(asset->data), asset->size);
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: no built-in asset '{}' (built-in scenes can only use the meshes "
+                            "under scenes/)", who, relative_path));
+  }
+  const fs::path p = fs::path(relative_path).is_absolute() ? fs::path(relative_path)
+                                                            : fs::path(base_dir) / relative_path;
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
+    throw Error(ErrorKind::kInput, fmt::format("mesh file '{}' not found", p.string()));
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", p.string()));
+  return text.str();
+}
+
+}  // namespace drape

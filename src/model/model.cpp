@@ -1,0 +1,244 @@
+// The model bake: grid or mesh -> particles, lumped masses, springs with physical stiffness.
+//
+// Stiffness mapping. A spring stands for a strip of fabric of width w (its share of the sheet
+// across it) and rest length l. A membrane of stretch modulus S (N/m: force per unit width per
+// unit strain) pulls on that strip with F = S w (dL / l), so the spring constant is k = S w / l.
+// On a square grid k = S whatever the spacing, which keeps the sheet's behaviour when the grid
+// is refined; springs on the border rows or columns carry half a strip. Crossed diagonal springs
+// of constant k_d store (1/2) k_d h^2 gamma^2 per cell under a shear gamma, the energy of a
+// membrane of shear modulus G = k_d, so the diagonals get k = G (scaled for non-square cells).
+// Damping uses the same share: c = eta w / l for a viscous modulus eta (N*s/m).
+#include <drape/error.h>
+#include <drape/model.h>
+#include <drape/scene.h>
+#include <drape/state.h>
+
+#include "io/obj_reader.h"
+#include "model/selectors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+
+namespace drape {
+
+namespace {
+
+void add_spring(Model& m, std::int32_t a, std::int32_t b, double share, SpringKind kind,
+                double modulus, double viscosity) {
+  const double dx = m.rest_x[a] - m.rest_x[b], dy = m.rest_y[a] - m.rest_y[b],
+               dz = m.rest_z[a] - m.rest_z[b];
+  Springs& s = m.springs;
+  s.a.push_back(a);
+  s.b.push_back(b);
+  s.rest.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+  s.stiffness.push_back(modulus * share);
+  s.damping.push_back(viscosity * share);
+  s.kind.push_back(kind);
+}
+
+void resize_particles(Model& m, std::size_t n) {
+  m.particle_count = n;
+  for (auto* v : {&m.rest_x, &m.rest_y, &m.rest_z, &m.mass, &m.area, &m.u, &m.v}) v->assign(n, 0.0);
+}
+
+void build_grid(const Settings& s, Model& m) {
+  const ClothSettings& c = s.cloth;
+  const MaterialSettings& mat = s.material;
+  const int nu = c.nu, nv = c.nv;
+  const double dx = c.width / (nu - 1), dy = c.height / (nv - 1);
+  m.grid_nu = nu;
+  m.grid_nv = nv;
+  resize_particles(m, std::size_t(nu) * std::size_t(nv));
+  auto id = [nu](int i, int j) { return std::int32_t(j * nu + i); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const Vec3 p = c.center + (i * dx - 0.5 * c.width) * c.u_axis + (j * dy - 0.5 * c.height) * c.v_axis;
+      const std::int32_t k = id(i, j);
+      m.rest_x[k] = p.x();
+      m.rest_y[k] = p.y();
+      m.rest_z[k] = p.z();
+      m.u[k] = double(i) / (nu - 1);
+      m.v[k] = 1.0 - double(j) / (nv - 1);
+    }
+  // Each cell's area goes a quarter to each corner: the average of its two triangulations, so
+  // the lumped masses are symmetric (corners 1/4, edges 1/2, interior 1 cell).
+  const double quarter = 0.25 * dx * dy;
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i)
+      for (std::int32_t k : {id(i, j), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)}) m.area[k] += quarter;
+
+  // Spring indices by position, for the triangles' edge -> spring table.
+  std::vector<std::int32_t> horizontal(m.particle_count, -1), vertical(m.particle_count, -1),
+      diagonal(m.particle_count, -1);
+  auto next = [&m] { return std::int32_t(m.springs.size()); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const double w = (j == 0 || j == nv - 1) ? 0.5 * dy : dy;
+      horizontal[id(i, j)] = next();
+      add_spring(m, id(i, j), id(i + 1, j), w / dx, SpringKind::kStructural, mat.stretch, mat.damping);
+    }
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double w = (i == 0 || i == nu - 1) ? 0.5 * dx : dx;
+      vertical[id(i, j)] = next();
+      add_spring(m, id(i, j), id(i, j + 1), w / dy, SpringKind::kStructural, mat.stretch, mat.damping);
+    }
+  const double shear_share = 2.0 * dx * dy / (dx * dx + dy * dy);
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      diagonal[id(i, j)] = next();
+      add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear, mat.damping);
+      add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear, mat.damping);
+    }
+  // The report's bending: springs that skip one particle along rows and columns.
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i + 2 < nu; ++i) {
+      const double w = (j == 0 || j == nv - 1) ? 0.5 * dy : dy;
+      add_spring(m, id(i, j), id(i + 2, j), w / (2 * dx), SpringKind::kBending, mat.bend, mat.damping);
+    }
+  for (int j = 0; j + 2 < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double w = (i == 0 || i == nu - 1) ? 0.5 * dx : dx;
+      add_spring(m, id(i, j), id(i, j + 2), w / (2 * dy), SpringKind::kBending, mat.bend, mat.damping);
+    }
+  // Two triangles per cell along the diagonal (i,j)-(i+1,j+1), counter-clockwise about v x u.
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const std::int32_t p00 = id(i, j), p10 = id(i + 1, j), p01 = id(i, j + 1), p11 = id(i + 1, j + 1);
+      m.triangles.insert(m.triangles.end(), {p00, p01, p11, p00, p11, p10});
+      m.triangle_springs.insert(m.triangle_springs.end(),
+                                {vertical[p00], horizontal[p01], diagonal[p00], diagonal[p00],
+                                 vertical[p10], horizontal[p00]});
+    }
+}
+
+void build_mesh(const Settings& s, Model& m) {
+  const ClothSettings& c = s.cloth;
+  const MaterialSettings& mat = s.material;
+  const detail::TriangleMesh mesh =
+      detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), c.mesh);
+  const std::size_t n = mesh.positions.size();
+  resize_particles(m, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 p = c.center + c.mesh_scale * mesh.positions[i];
+    m.rest_x[i] = p.x();
+    m.rest_y[i] = p.y();
+    m.rest_z[i] = p.z();
+    m.u[i] = mesh.u[i];
+    m.v[i] = mesh.v[i];
+  }
+  m.triangles = mesh.triangles;
+  const std::size_t tri_count = m.triangles.size() / 3;
+  // edge (low, high) -> {adjacent triangle area sum, opposite vertices, triangle slots}
+  struct EdgeInfo {
+    double area = 0.0;
+    std::vector<std::int32_t> opposite;
+    std::vector<std::size_t> slots;
+  };
+  std::map<std::pair<std::int32_t, std::int32_t>, EdgeInfo> edges;
+  auto pos = [&m](std::int32_t k) { return Vec3(m.rest_x[k], m.rest_y[k], m.rest_z[k]); };
+  for (std::size_t t = 0; t < tri_count; ++t) {
+    const std::int32_t* v = &m.triangles[3 * t];
+    const double area = 0.5 * (pos(v[1]) - pos(v[0])).cross(pos(v[2]) - pos(v[0])).norm();
+    if (!(area > 1e-14))
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: triangle {} (vertices {}, {}, {}) has zero area", c.mesh, t,
+                              v[0] + 1, v[1] + 1, v[2] + 1));
+    for (int e = 0; e < 3; ++e) {
+      m.area[v[e]] += area / 3.0;
+      const std::int32_t a = v[e], b = v[(e + 1) % 3];
+      EdgeInfo& info = edges[{std::min(a, b), std::max(a, b)}];
+      info.area += area;
+      info.opposite.push_back(v[(e + 2) % 3]);
+      info.slots.push_back(3 * t + std::size_t(e));
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (m.area[i] == 0.0)
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: vertex {} is not used by any triangle", c.mesh, i + 1));
+  m.triangle_springs.assign(m.triangles.size(), -1);
+  for (const auto& [edge, info] : edges) {
+    const double l = (pos(edge.first) - pos(edge.second)).norm();
+    for (std::size_t slot : info.slots) m.triangle_springs[slot] = std::int32_t(m.springs.size());
+    // k = S w / l with the strip width w = (adjacent area) / l.
+    add_spring(m, edge.first, edge.second, info.area / (l * l), SpringKind::kStructural,
+               mat.stretch, mat.damping);
+  }
+  // Bending springs across each interior edge, between the two opposite vertices.
+  for (const auto& [edge, info] : edges) {
+    if (info.opposite.size() != 2) continue;
+    const double across = (pos(info.opposite[0]) - pos(info.opposite[1])).norm();
+    if (across < 1e-12) continue;
+    const double edge_length = (pos(edge.first) - pos(edge.second)).norm();
+    add_spring(m, info.opposite[0], info.opposite[1], edge_length / across, SpringKind::kBending,
+               mat.bend, mat.damping);
+  }
+}
+
+std::vector<std::int32_t> select_all(const Model& m, const std::vector<std::string>& selectors,
+                                     const std::string& where) {
+  std::vector<std::int32_t> out;
+  for (const std::string& sel : selectors) {
+    const auto part = select_particles(m, sel, where);
+    out.insert(out.end(), part.begin(), part.end());
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> select_particles(const Model& model, const std::string& selector,
+                                           const std::string& where) {
+  detail::Selection s =
+      detail::resolve_selector(selector, model.grid_nu, model.grid_nv, model.particle_count);
+  if (!s.error.empty()) throw Error(ErrorKind::kInput, fmt::format("{}: {}", where, s.error));
+  return std::move(s.particles);
+}
+
+Model build_model(const Settings& s) {
+  Model m;
+  if (s.cloth.is_grid())
+    build_grid(s, m);
+  else
+    build_mesh(s, m);
+  m.total_mass = 0.0;
+  for (std::size_t i = 0; i < m.particle_count; ++i) {
+    m.mass[i] = s.material.density * m.area[i];
+    m.total_mass += m.mass[i];
+  }
+  for (std::size_t i = 0; i < s.pins.size(); ++i) {
+    const auto p = select_all(m, s.pins[i].select, fmt::format("{}: pin[{}].select", s.source, i));
+    m.pinned.insert(m.pinned.end(), p.begin(), p.end());
+  }
+  std::sort(m.pinned.begin(), m.pinned.end());
+  m.pinned.erase(std::unique(m.pinned.begin(), m.pinned.end()), m.pinned.end());
+  for (std::size_t i = 0; i < s.motions.size(); ++i) {
+    const MotionSettings& ms = s.motions[i];
+    m.motions.push_back({select_all(m, ms.select, fmt::format("{}: motion[{}].select", s.source, i)),
+                         ms.speed * ms.direction, ms.start, ms.end});
+  }
+  return m;
+}
+
+State State::from_model(const Model& m) {
+  State s;
+  s.x = m.rest_x;
+  s.y = m.rest_y;
+  s.z = m.rest_z;
+  s.vx.assign(m.particle_count, 0.0);
+  s.vy.assign(m.particle_count, 0.0);
+  s.vz.assign(m.particle_count, 0.0);
+  s.inv_mass.resize(m.particle_count);
+  for (std::size_t i = 0; i < m.particle_count; ++i) s.inv_mass[i] = 1.0 / m.mass[i];
+  s.broken.assign(m.springs.size(), 0);
+  s.stiffness = m.springs.stiffness;
+  s.damping = m.springs.damping;
+  return s;
+}
+
+}  // namespace drape

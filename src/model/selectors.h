@@ -1,0 +1,20 @@
+// Particle selectors: "all", "index:N", "row:N", "col:N" (negative counts from the end),
+// "corner:top-left|top-right|bottom-left|bottom-right", "edge:top|bottom|left|right".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace drape::detail {
+
+// Resolves a selector on a cloth of `count` particles that is a nu x nv grid (nu = 0 for a
+// mesh). Returns an empty `error` and the particles, or the reason the selector is wrong.
+struct Selection {
+  std::vector<std::int32_t> particles;
+  std::string error;
+};
+Selection resolve_selector(const std::string& selector, int nu, int nv, std::size_t count);
+
+}  // namespace drape::detail

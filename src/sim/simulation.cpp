@@ -1,0 +1,163 @@
+// The step, as a table of contents: kinematics -> solve (forces + integrate) -> collide -> tear.
+#include <drape/error.h>
+#include <drape/simulation.h>
+
+#include "collision/collider.h"
+#include "solvers/solver.h"
+#include "tearing/threshold.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+
+namespace drape {
+
+int SimulationSettings::frame_count() const {
+  return std::max(1, int(std::lround(duration * fps)));
+}
+
+Simulation::Simulation(Settings settings)
+    : settings_(std::move(settings)),
+      model_(build_model(settings_)),
+      state_(State::from_model(model_)),
+      solver_(make_solver(settings_.simulation.solver)),
+      context_(std::make_unique<StepContext>()) {
+  context_->allocate(model_);
+  context_->dt = settings_.simulation.dt();
+  context_->gravity = settings_.simulation.gravity;
+  context_->drag = settings_.material.drag;
+  kinematic_.assign(model_.particle_count, 0);
+  for (std::int32_t p : model_.pinned) state_.inv_mass[p] = 0.0;
+
+  // A blow-up is kinetic energy far beyond anything the scene can supply: the work gravity can
+  // do over the sheet's extent plus a few metres, and the scripted motions' kinetic energy.
+  double extent = 0.0;
+  for (std::size_t i = 0; i < model_.particle_count; ++i)
+    extent = std::max({extent, std::abs(model_.rest_x[i]), std::abs(model_.rest_y[i]),
+                       std::abs(model_.rest_z[i])});
+  double fastest = 0.0;
+  for (const Model::Motion& m : model_.motions) fastest = std::max(fastest, m.velocity.norm());
+  const double g = settings_.simulation.gravity.norm();
+  energy_limit_ = 1e3 * model_.total_mass * (g * (2.0 * extent + 10.0) + fastest * fastest + 1.0);
+}
+
+Simulation::~Simulation() = default;
+
+// Pinned particles hold still; a motion's particles move at its velocity for the part of
+// [t0, t0 + dt] inside its window. Both have inverse mass 0 for the step, so the solver's
+// x += dt v moves them exactly as scripted. A moving particle keeps its velocity when released.
+void Simulation::stage_kinematics(double t0, double dt) {
+  for (const Model::Motion& m : model_.motions) {
+    const double overlap = std::min(t0 + dt, m.end) - std::max(t0, m.start);
+    const bool active = overlap > 0.0;
+    const Vec3 v = active ? Vec3(m.velocity * (overlap / dt)) : Vec3::Zero();
+    for (std::int32_t p : m.particles) {
+      if (active) {
+        state_.vx[p] = v.x();
+        state_.vy[p] = v.y();
+        state_.vz[p] = v.z();
+      }
+      if (active != bool(kinematic_[p])) {
+        kinematic_[p] = active;
+        state_.inv_mass[p] = active ? 0.0 : 1.0 / model_.mass[p];
+      }
+    }
+  }
+  for (std::int32_t p : model_.pinned) {
+    if (!kinematic_[p]) {
+      state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
+      state_.inv_mass[p] = 0.0;
+    }
+  }
+}
+
+void Simulation::stage_collide() { detail::collide_all(settings_.colliders, state_); }
+
+void Simulation::stage_tear() {
+  if (!settings_.tearing.enabled) return;
+  detail::tear_threshold(settings_.tearing, model_, context_->spring_length, state_);
+}
+
+void Simulation::step() {
+  const double dt = settings_.simulation.dt();
+  stage_kinematics(state_.time, dt);
+  solver_->advance(model_, state_, *context_);
+  stage_collide();
+  stage_tear();
+  ++steps_;
+  state_.time = double(steps_) * dt;  // a product, not a running sum: no drift over long runs
+}
+
+void Simulation::advance_frame() {
+  const auto begin = std::chrono::steady_clock::now();
+  for (int i = 0; i < settings_.simulation.substeps; ++i) step();
+  ++frame_;
+  last_frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  check_blow_up();
+}
+
+void Simulation::check_blow_up() const {
+  const auto fail = [this](const std::string& what) {
+    throw Error(ErrorKind::kBlowUp,
+                fmt::format("{}: the simulation blew up at frame {} (t = {:.4g} s): {}. Try a "
+                            "smaller time step: more substeps (now {}, e.g. --set "
+                            "simulation.substeps={}), softer springs or more damping.",
+                            settings_.source, frame_, state_.time, what,
+                            settings_.simulation.substeps, 2 * settings_.simulation.substeps));
+  };
+  for (std::size_t i = 0; i < model_.particle_count; ++i) {
+    if (!std::isfinite(state_.x[i] + state_.y[i] + state_.z[i] + state_.vx[i] + state_.vy[i] + state_.vz[i]))
+      fail(fmt::format("particle {} has a non-finite position or velocity", i));
+  }
+  const FrameStats s = stats();
+  if (!std::isfinite(s.total)) fail("the energy is not finite");
+  if (s.kinetic > energy_limit_)
+    fail(fmt::format("kinetic energy {:.3g} J is beyond what the scene can supply ({:.3g} J)",
+                     s.kinetic, energy_limit_));
+  if (s.max_strain > 10.0)
+    fail(fmt::format("a spring is stretched to {:.3g} times its rest length", 1.0 + s.max_strain));
+}
+
+FrameStats Simulation::stats() const {
+  FrameStats f;
+  f.frame = frame_;
+  f.time = state_.time;
+  const Vec3& g = settings_.simulation.gravity;
+  for (std::size_t i = 0; i < model_.particle_count; ++i) {
+    const double m = model_.mass[i];
+    const double v2 = state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i] + state_.vz[i] * state_.vz[i];
+    f.kinetic += 0.5 * m * v2;
+    f.potential -= m * (g.x() * state_.x[i] + g.y() * state_.y[i] + g.z() * state_.z[i]);
+  }
+  const Springs& sp = model_.springs;
+  for (std::size_t e = 0; e < sp.size(); ++e) {
+    if (state_.broken[e]) continue;
+    const std::int32_t a = sp.a[e], b = sp.b[e];
+    const double dx = state_.x[a] - state_.x[b], dy = state_.y[a] - state_.y[b], dz = state_.z[a] - state_.z[b];
+    const double stretch = std::sqrt(dx * dx + dy * dy + dz * dz) - sp.rest[e];
+    f.elastic += 0.5 * state_.stiffness[e] * stretch * stretch;
+    if (sp.kind[e] == SpringKind::kStructural) f.max_strain = std::max(f.max_strain, stretch / sp.rest[e]);
+  }
+  f.total = f.kinetic + f.potential + f.elastic;
+  f.broken_springs = state_.broken_count;
+  f.penetrations = count_penetrations();
+  f.step_ms = last_frame_ms_;
+  return f;
+}
+
+std::size_t Simulation::count_penetrations() const {
+  return detail::count_penetrations(settings_.colliders, state_);
+}
+
+Vec3 Simulation::pin_reaction() const {
+  // A held particle's total force (springs, gravity, drag) is what the holder must cancel:
+  // the reaction on the cloth is its opposite.
+  Vec3 r = Vec3::Zero();
+  if (!context_->have_forces) return r;
+  for (std::size_t i = 0; i < model_.particle_count; ++i)
+    if (state_.inv_mass[i] == 0.0) r -= Vec3(context_->fx[i], context_->fy[i], context_->fz[i]);
+  return r;
+}
+
+}  // namespace drape
