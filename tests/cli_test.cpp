@@ -1,0 +1,111 @@
+// The drape command line, run as a user would: outputs, refusals, errors, determinism.
+#include "helpers.h"
+
+#include <fstream>
+#include <gtest/gtest.h>
+#include <sstream>
+
+namespace drape::test {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// stats.csv without its last column (step_ms, a wall-clock timing).
+std::string stats_without_timing(const std::string& path) {
+  std::istringstream in(read_file(path));
+  std::string out;
+  for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+const char* kSmallCorner = "corner --frames 20 --set cloth.grid=[20,20] --set simulation.substeps=25";
+
+TEST(Cli, RunWritesFramesAndStats) {
+  const std::string dir = scratch_dir("cli_run");
+  const CliResult r = run_cli(fmt::format("run {} --out {} --quiet", kSmallCorner, dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/frame_0000.obj"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/frame_0020.obj"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/frame_0021.obj"));
+  const std::string stats = read_file(dir + "/stats.csv");
+  EXPECT_EQ(stats.substr(0, stats.find('\n')), StatsWriter::header());
+  EXPECT_EQ(std::count(stats.begin(), stats.end(), '\n'), 22);  // header + frames 0..20
+  const std::string obj = read_file(dir + "/frame_0020.obj");
+  EXPECT_EQ(std::count(obj.begin(), obj.end(), 'f') >= 2 * 19 * 19, true);
+  EXPECT_NE(obj.find("\nvn "), std::string::npos);
+  EXPECT_NE(obj.find("\nvt "), std::string::npos);
+}
+
+TEST(Cli, RefusesANonEmptyFolderUnlessForced) {
+  const std::string dir = scratch_dir("cli_force");
+  { std::ofstream(dir + "/notes.txt") << "mine"; }
+  CliResult r = run_cli(fmt::format("run {} --out {} --quiet", kSmallCorner, dir));
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("not empty"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/stats.csv"));
+  r = run_cli(fmt::format("run {} --out {} --quiet --force", kSmallCorner, dir));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(read_file(dir + "/notes.txt"), "mine");  // --force replaces drape files only
+}
+
+TEST(Cli, DeterministicRunsGiveIdenticalFiles) {
+  const std::string a = scratch_dir("cli_det_a"), b = scratch_dir("cli_det_b");
+  ASSERT_EQ(run_cli(fmt::format("run {} --out {} -q", kSmallCorner, a)).code, 0);
+  ASSERT_EQ(run_cli(fmt::format("run {} --out {} -q", kSmallCorner, b)).code, 0);
+  for (int f : {0, 10, 20}) {
+    const std::string name = frame_file_name(f);
+    EXPECT_EQ(read_file(a + "/" + name), read_file(b + "/" + name)) << name;
+  }
+  EXPECT_EQ(stats_without_timing(a + "/stats.csv"), stats_without_timing(b + "/stats.csv"));
+}
+
+TEST(Cli, SceneErrorsExitWithStatusTwoAndSayWhere) {
+  const std::string dir = scratch_dir("cli_bad");
+  { std::ofstream(dir + "/bad.toml") << "[simulation]\nfps = 60\nsubsteps = -4\n"; }
+  CliResult r = run_cli(fmt::format("run {}/bad.toml --out {}/out", dir, dir));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.toml:3:12: simulation.substeps: must be in"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));  // nothing written for a bad scene
+  r = run_cli("run no-such-scene");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no such scene"), std::string::npos) << r.output;
+  r = run_cli("run hanging --set simulation.fsp=3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("did you mean 'fps'"), std::string::npos) << r.output;
+  r = run_cli("run --frames -3");
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST(Cli, BlowUpStopsWithStatusFourAndKeepsWhatWasWritten) {
+  const std::string dir = scratch_dir("cli_blowup");
+  const CliResult r = run_cli(fmt::format("run hanging --out {} --set simulation.substeps=2 -q", dir));
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("blew up at frame"), std::string::npos) << r.output;
+  const std::string stats = read_file(dir + "/stats.csv");
+  ASSERT_FALSE(stats.empty());
+  EXPECT_EQ(stats.back(), '\n');  // whole rows only
+  EXPECT_EQ(stats.find("nan"), std::string::npos);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().extension(), e.path().filename() == "stats.csv" ? ".csv" : ".obj");
+}
+
+TEST(Cli, ScenesInfoAndBench) {
+  CliResult r = run_cli("scenes");
+  EXPECT_EQ(r.code, 0);
+  for (const char* name : {"drape", "hanging", "corner", "tear"}) EXPECT_NE(r.output.find(name), std::string::npos);
+  r = run_cli("info hanging");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("particles:   4900"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mass:        0.2 kg"), std::string::npos) << r.output;
+  r = run_cli("bench --grid 12 --frames 2 --repeats 1");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("particle-steps/s"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace drape::test

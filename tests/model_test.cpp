@@ -1,0 +1,98 @@
+// The bake: counts, masses, stiffness mapping, the OBJ loader, selectors.
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+
+namespace drape::test {
+namespace {
+
+
+TEST(Grid, SpringCountsAndMass) {
+  const int nu = 7, nv = 5;
+  Settings s = load_scene("hanging", {{"cloth.grid", "[7, 5]"}, {"cloth.size", "[0.6, 0.4]"}});
+  const Model m = build_model(s);
+  EXPECT_EQ(m.particle_count, std::size_t(nu * nv));
+  std::size_t kinds[3] = {0, 0, 0};
+  for (SpringKind k : m.springs.kind) ++kinds[int(k)];
+  EXPECT_EQ(kinds[0], std::size_t((nu - 1) * nv + nu * (nv - 1)));
+  EXPECT_EQ(kinds[1], std::size_t(2 * (nu - 1) * (nv - 1)));
+  EXPECT_EQ(kinds[2], std::size_t((nu - 2) * nv + nu * (nv - 2)));
+  EXPECT_EQ(m.triangles.size(), std::size_t(6 * (nu - 1) * (nv - 1)));
+  EXPECT_NEAR(m.total_mass, s.material.density * 0.6 * 0.4, 1e-15);
+  // Corners carry a quarter cell, edges half, interior a whole one.
+  const double cell = s.material.density * 0.1 * 0.1;
+  EXPECT_NEAR(m.mass[0], cell / 4, 1e-15);
+  EXPECT_NEAR(m.mass[1], cell / 2, 1e-15);
+  EXPECT_NEAR(m.mass[nu + 1], cell, 1e-15);
+}
+
+TEST(Grid, StiffnessIsPerWidthSoItDoesNotDependOnSpacing) {
+  for (const char* grid : {"[11, 11]", "[41, 41]"}) {
+    const Settings s = load_scene("hanging", {{"cloth.grid", grid}});
+    const Model m = build_model(s);
+    const int nu = s.cloth.nu;
+    // Horizontal spring in row 0 (border: half a strip) and in row 1 (a whole strip).
+    EXPECT_NEAR(m.springs.stiffness[0], 0.5 * s.material.stretch, 1e-9) << grid;
+    EXPECT_NEAR(m.springs.stiffness[std::size_t(nu - 1)], s.material.stretch, 1e-9) << grid;
+    // Total stiffness of the rows across the sheet = stretch * height / width for any spacing.
+    double total = 0.0;
+    for (int j = 0; j < s.cloth.nv; ++j) total += m.springs.stiffness[std::size_t(j * (nu - 1))];
+    EXPECT_NEAR(total / (nu - 1), s.material.stretch * s.cloth.height / s.cloth.width, 1e-9) << grid;
+  }
+}
+
+TEST(Mesh, ObjLoaderBuildsEdgesAndBendingAcrossInteriorEdges) {
+  // Write a 4 x 3 grid as an OBJ, then load it back as a mesh cloth.
+  const std::string dir = scratch_dir("mesh_loader");
+  const Settings grid = load_scene("hanging", {{"cloth.grid", "[4, 3]"}});
+  const Model g = build_model(grid);
+  write_obj(dir + "/sheet.obj", g, State::from_model(g));
+  const Settings s = load_scene_text("[cloth]\nmesh = \"sheet.obj\"\ncenter = [0, 0, 0]\n", "mesh.toml",
+                                     "mesh", dir);
+  const Model m = build_model(s);
+  EXPECT_EQ(m.particle_count, 12u);
+  EXPECT_EQ(m.triangles.size(), g.triangles.size());
+  std::size_t structural = 0, bending = 0;
+  for (SpringKind k : m.springs.kind) (k == SpringKind::kStructural ? structural : bending)++;
+  // Edges: 3*3 horizontal + 4*2 vertical + 3*2 diagonals = 23; interior edges = 23 - 10 border.
+  EXPECT_EQ(structural, 23u);
+  EXPECT_EQ(bending, 13u);
+  EXPECT_NEAR(m.total_mass, g.total_mass, 1e-12);
+  // The loader keeps the file's coordinates (the grid was centred at cloth.center).
+  EXPECT_NEAR(m.rest_y[0], g.rest_y[0], 1e-6);
+}
+
+TEST(Mesh, DegenerateAndUnusedVerticesAreErrors) {
+  const std::string dir = scratch_dir("mesh_errors");
+  {
+    std::FILE* f = std::fopen((dir + "/bad.obj").c_str(), "w");
+    std::fputs("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 5 5 5\nf 1 2 3\n", f);
+    std::fclose(f);
+  }
+  const Settings s = load_scene_text("[cloth]\nmesh = \"bad.obj\"\n", "m.toml", "m", dir);
+  try {
+    (void)build_model(s);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("zero area"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Selectors, CornersRowsColumnsAndIndices) {
+  const Model m = build_model(load_scene("hanging", {{"cloth.grid", "[5, 4]"}}));
+  auto one = [&](const char* s) { return select_particles(m, s, "test"); };
+  EXPECT_EQ(one("corner:top-left"), std::vector<std::int32_t>{0});
+  EXPECT_EQ(one("corner:top-right"), std::vector<std::int32_t>{4});
+  EXPECT_EQ(one("corner:bottom-left"), std::vector<std::int32_t>{15});
+  EXPECT_EQ(one("corner:bottom-right"), std::vector<std::int32_t>{19});
+  EXPECT_EQ(one("row:-1"), (std::vector<std::int32_t>{15, 16, 17, 18, 19}));
+  EXPECT_EQ(one("col:1"), (std::vector<std::int32_t>{1, 6, 11, 16}));
+  EXPECT_EQ(one("edge:right"), (std::vector<std::int32_t>{4, 9, 14, 19}));
+  EXPECT_EQ(one("index:17"), std::vector<std::int32_t>{17});
+  EXPECT_EQ(one("all").size(), 20u);
+  EXPECT_THROW((void)one("index:20"), Error);
+  EXPECT_THROW((void)one("row:x"), Error);
+}
+
+}  // namespace
+}  // namespace drape::test
