@@ -17,6 +17,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(fmt REQUIRED)
+find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No fused multiply-add contraction: the same source gives the same bits on every build.
@@ -59,7 +60,7 @@ add_library(drape
 add_library(drape::drape ALIAS drape)
 target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus
-                      tinyobjloader::tinyobjloader fmt::fmt)
+                      tinyobjloader::tinyobjloader fmt::fmt OpenMP::OpenMP_CXX)
 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)

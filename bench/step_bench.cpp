@@ -10,9 +10,10 @@ namespace {
 
 drape::Settings scene(int n, const std::string& solver) {
   const int substeps = int(std::ceil(80.0 * (n - 1) / 69.0));
-  return drape::load_scene("drape", {{"cloth.grid", "[" + std::to_string(n) + "," + std::to_string(n) + "]"},
-                                     {"simulation.substeps", std::to_string(substeps)},
-                                     {"simulation.solver", "\"" + solver + "\""}});
+  return drape::load_scene("drape",
+                           {{"cloth.grid", "[" + std::to_string(n) + "," + std::to_string(n) + "]"},
+                            {"simulation.substeps", std::to_string(substeps)},
+                            {"simulation.solver", "\"" + solver + "\""}});
 }
 
 void BM_DrapeFrame(benchmark::State& st, const std::string& solver) {
@@ -21,13 +22,19 @@ void BM_DrapeFrame(benchmark::State& st, const std::string& solver) {
   sim.advance_frame();  // warm-up
   for (auto _ : st) sim.advance_frame();
   st.counters["particles"] = double(sim.model().particle_count);
-  st.counters["particle_steps/s"] = benchmark::Counter(
-      double(sim.model().particle_count) * sim.settings().simulation.substeps, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["particle_steps/s"] =
+      benchmark::Counter(double(sim.model().particle_count) * sim.settings().simulation.substeps,
+                         benchmark::Counter::kIsIterationInvariantRate);
 }
 
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_DrapeFrame, symplectic_euler, std::string("symplectic-euler"))
-    ->Arg(35)->Arg(70)->Arg(140)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DrapeFrame, verlet, std::string("verlet"))->Arg(70)->Unit(benchmark::kMillisecond);
+    ->Arg(35)
+    ->Arg(70)
+    ->Arg(140)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DrapeFrame, verlet, std::string("verlet"))
+    ->Arg(70)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

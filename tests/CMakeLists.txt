@@ -14,3 +14,14 @@ target_compile_definitions(drape_tests PRIVATE
   DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(drape_tests drape_cli)
 gtest_discover_tests(drape_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Formatting is part of the suite: code that clang-format would change fails CI.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE DRAPE_FORMATTED CONFIGURE_DEPENDS
+       ${CMAKE_SOURCE_DIR}/include/*.h ${CMAKE_SOURCE_DIR}/src/*.h ${CMAKE_SOURCE_DIR}/src/*.cpp
+       ${CMAKE_SOURCE_DIR}/apps/*.h ${CMAKE_SOURCE_DIR}/apps/*.cpp ${CMAKE_SOURCE_DIR}/tests/*.h
+       ${CMAKE_SOURCE_DIR}/tests/*.cpp ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  add_test(NAME Format.ClangFormatIsClean
+           COMMAND ${CLANG_FORMAT} --dry-run -Werror ${DRAPE_FORMATTED})
+endif()

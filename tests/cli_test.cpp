@@ -1,8 +1,8 @@
 // The drape command line, run as a user would: outputs, refusals, errors, determinism.
 #include "helpers.h"
 
-#include <fstream>
 #include <gtest/gtest.h>
+#include <fstream>
 #include <sstream>
 
 namespace drape::test {
@@ -23,7 +23,8 @@ std::string stats_without_timing(const std::string& path) {
   return out;
 }
 
-const char* kSmallCorner = "corner --frames 20 --set cloth.grid=[20,20] --set simulation.substeps=25";
+const char* kSmallCorner =
+    "corner --frames 20 --set cloth.grid=[20,20] --set simulation.substeps=25";
 
 TEST(Cli, RunWritesFramesAndStats) {
   const std::string dir = scratch_dir("cli_run");
@@ -69,7 +70,8 @@ TEST(Cli, SceneErrorsExitWithStatusTwoAndSayWhere) {
   { std::ofstream(dir + "/bad.toml") << "[simulation]\nfps = 60\nsubsteps = -4\n"; }
   CliResult r = run_cli(fmt::format("run {}/bad.toml --out {}/out", dir, dir));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("bad.toml:3:12: simulation.substeps: must be in"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.toml:3:12: simulation.substeps: must be in"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));  // nothing written for a bad scene
   r = run_cli("run no-such-scene");
   EXPECT_EQ(r.code, 2);
@@ -83,7 +85,8 @@ TEST(Cli, SceneErrorsExitWithStatusTwoAndSayWhere) {
 
 TEST(Cli, BlowUpStopsWithStatusFourAndKeepsWhatWasWritten) {
   const std::string dir = scratch_dir("cli_blowup");
-  const CliResult r = run_cli(fmt::format("run hanging --out {} --set simulation.substeps=2 -q", dir));
+  const CliResult r =
+      run_cli(fmt::format("run hanging --out {} --set simulation.substeps=2 -q", dir));
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_NE(r.output.find("blew up at frame"), std::string::npos) << r.output;
   const std::string stats = read_file(dir + "/stats.csv");
@@ -97,7 +100,8 @@ TEST(Cli, BlowUpStopsWithStatusFourAndKeepsWhatWasWritten) {
 TEST(Cli, ScenesInfoAndBench) {
   CliResult r = run_cli("scenes");
   EXPECT_EQ(r.code, 0);
-  for (const char* name : {"drape", "hanging", "corner", "tear"}) EXPECT_NE(r.output.find(name), std::string::npos);
+  for (const char* name : {"drape", "hanging", "corner", "tear"})
+    EXPECT_NE(r.output.find(name), std::string::npos);
   r = run_cli("info hanging");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.output.find("particles:   4900"), std::string::npos) << r.output;

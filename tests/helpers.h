@@ -5,12 +5,12 @@
 
 #include "solvers/solver.h"
 
+#include <fmt/format.h>
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/format.h>
 #include <memory>
-#include <sys/wait.h>
 #include <string>
 
 namespace drape::test {

@@ -6,7 +6,6 @@
 namespace drape::test {
 namespace {
 
-
 TEST(Grid, SpringCountsAndMass) {
   const int nu = 7, nv = 5;
   Settings s = load_scene("hanging", {{"cloth.grid", "[7, 5]"}, {"cloth.size", "[0.6, 0.4]"}});
@@ -37,7 +36,8 @@ TEST(Grid, StiffnessIsPerWidthSoItDoesNotDependOnSpacing) {
     // Total stiffness of the rows across the sheet = stretch * height / width for any spacing.
     double total = 0.0;
     for (int j = 0; j < s.cloth.nv; ++j) total += m.springs.stiffness[std::size_t(j * (nu - 1))];
-    EXPECT_NEAR(total / (nu - 1), s.material.stretch * s.cloth.height / s.cloth.width, 1e-9) << grid;
+    EXPECT_NEAR(total / (nu - 1), s.material.stretch * s.cloth.height / s.cloth.width, 1e-9)
+        << grid;
   }
 }
 
@@ -47,8 +47,8 @@ TEST(Mesh, ObjLoaderBuildsEdgesAndBendingAcrossInteriorEdges) {
   const Settings grid = load_scene("hanging", {{"cloth.grid", "[4, 3]"}});
   const Model g = build_model(grid);
   write_obj(dir + "/sheet.obj", g, State::from_model(g));
-  const Settings s = load_scene_text("[cloth]\nmesh = \"sheet.obj\"\ncenter = [0, 0, 0]\n", "mesh.toml",
-                                     "mesh", dir);
+  const Settings s = load_scene_text("[cloth]\nmesh = \"sheet.obj\"\ncenter = [0, 0, 0]\n",
+                                     "mesh.toml", "mesh", dir);
   const Model m = build_model(s);
   EXPECT_EQ(m.particle_count, 12u);
   EXPECT_EQ(m.triangles.size(), g.triangles.size());

@@ -1,8 +1,8 @@
 // Integrators against closed forms: oscillator period, free fall, energy behaviour.
 #include "helpers.h"
 
-#include <cmath>
 #include <gtest/gtest.h>
+#include <cmath>
 #include <numbers>
 
 namespace drape::test {
@@ -33,7 +33,8 @@ double measured_period(const std::string& solver, double dt, int periods) {
   for (int n = 1; crossings.size() < std::size_t(periods) + 1; ++n) {
     it.step();
     const double now = it.state.x[1] - 1.0;
-    if (previous < 0.0 && now >= 0.0) crossings.push_back(dt * (n - 1 + previous / (previous - now)));
+    if (previous < 0.0 && now >= 0.0)
+      crossings.push_back(dt * (n - 1 + previous / (previous - now)));
     previous = now;
     if (n > 10000000) break;
   }
@@ -119,7 +120,8 @@ TEST(Energy, ExplicitEulerGrowsOver1e5Steps) {
   const double e0 = oscillator_energy(it);
   for (int i = 0; i < 100000; ++i) it.step();
   // Each step multiplies the energy by 1 + (omega h)^2 = 1.0001: e^10 after 1e5 steps.
-  EXPECT_NEAR(oscillator_energy(it) / e0, std::pow(1.0001, 100000), 0.01 * std::pow(1.0001, 100000));
+  EXPECT_NEAR(oscillator_energy(it) / e0, std::pow(1.0001, 100000),
+              0.01 * std::pow(1.0001, 100000));
 }
 
 TEST(Energy, VerletStaysBoundedOver1e5Steps) {

@@ -38,7 +38,8 @@ TEST(SceneErrors, WrongType) {
 TEST(SceneErrors, OutOfRange) {
   EXPECT_NE(scene_error("[material]\ndensity = -0.2\n").find("material.density: must be > 0"),
             std::string::npos);
-  EXPECT_NE(scene_error("[simulation]\nsubsteps = 0\n").find("must be in [1, 1e+06]"), std::string::npos);
+  EXPECT_NE(scene_error("[simulation]\nsubsteps = 0\n").find("must be in [1, 1e+06]"),
+            std::string::npos);
   EXPECT_NE(scene_error("[[collider]]\ntype = \"sphere\"\nradius = 0\n").find("collider[0].radius"),
             std::string::npos);
   EXPECT_NE(scene_error("[[collider]]\ntype = \"plane\"\nfriction = -1\n").find("must be >= 0"),
@@ -59,10 +60,13 @@ TEST(SceneErrors, UnknownSolverSuggests) {
 }
 
 TEST(SceneErrors, BadSelectorAndRange) {
-  EXPECT_NE(scene_error("[[pin]]\nselect = \"corner:top-middle\"\n").find("pin[0].select"), std::string::npos);
-  EXPECT_NE(scene_error("[cloth]\ngrid = [10, 10]\n[[pin]]\nselect = \"row:10\"\n").find("in [0, 10)"),
+  EXPECT_NE(scene_error("[[pin]]\nselect = \"corner:top-middle\"\n").find("pin[0].select"),
             std::string::npos);
-  EXPECT_NE(scene_error("[[pin]]\nselect = \"middle\"\n").find("unknown selector"), std::string::npos);
+  EXPECT_NE(
+      scene_error("[cloth]\ngrid = [10, 10]\n[[pin]]\nselect = \"row:10\"\n").find("in [0, 10)"),
+      std::string::npos);
+  EXPECT_NE(scene_error("[[pin]]\nselect = \"middle\"\n").find("unknown selector"),
+            std::string::npos);
 }
 
 TEST(SceneErrors, MalformedToml) {
@@ -71,14 +75,16 @@ TEST(SceneErrors, MalformedToml) {
 }
 
 TEST(SceneErrors, InconsistentValues) {
-  EXPECT_NE(scene_error("[[motion]]\nselect = \"all\"\nstart = 2.0\nend = 1.0\n").find("must be after start"),
+  EXPECT_NE(scene_error("[[motion]]\nselect = \"all\"\nstart = 2.0\nend = 1.0\n")
+                .find("must be after start"),
             std::string::npos);
   EXPECT_NE(scene_error("[cloth]\nu_axis = [1, 0, 0]\nv_axis = [1, 1, 0]\n").find("perpendicular"),
             std::string::npos);
   EXPECT_NE(scene_error("[tearing]\nenabled = true\n").find("neither max_force nor max_strain"),
             std::string::npos);
   EXPECT_NE(scene_error("[cloth]\ngravity = [0, 0]\n").find("unknown key"), std::string::npos);
-  EXPECT_NE(scene_error("[simulation]\ngravity = [0, 0]\n").find("array of 3 numbers"), std::string::npos);
+  EXPECT_NE(scene_error("[simulation]\ngravity = [0, 0]\n").find("array of 3 numbers"),
+            std::string::npos);
 }
 
 TEST(SceneOverrides, SetChangesValuesAndReportsItself) {
@@ -96,7 +102,8 @@ TEST(SceneOverrides, SetChangesValuesAndReportsItself) {
     EXPECT_NE(m.find("--set collider.0.frction=0.1"), std::string::npos) << m;
     EXPECT_NE(m.find("did you mean 'friction'"), std::string::npos) << m;
   }
-  EXPECT_EQ(load_scene("drape", {parse_override("collider.1.friction=0.1")}).colliders[1].friction, 0.1);
+  EXPECT_EQ(load_scene("drape", {parse_override("collider.1.friction=0.1")}).colliders[1].friction,
+            0.1);
   EXPECT_THROW((void)parse_override("novalue"), Error);
   EXPECT_THROW((void)load_scene("drape", {parse_override("collider.7.friction=0")}), Error);
 }
@@ -129,9 +136,37 @@ TEST(SceneFiles, SphereIsFittedToTheObjMesh) {
   EXPECT_NEAR(s.colliders[0].center.y(), 0.3, 1e-6);
   EXPECT_NEAR(s.colliders[0].center.x(), 0.0, 1e-6);
   // A mesh that is not a sphere is refused.
-  const std::string e = scene_error(
-      "[[collider]]\ntype = \"sphere\"\nmesh = \"../tests/data/flat.obj\"\n");
+  const std::string e =
+      scene_error("[[collider]]\ntype = \"sphere\"\nmesh = \"../tests/data/flat.obj\"\n");
   EXPECT_NE(e.find("does not define a sphere"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+TEST(SceneErrors, GridKeysOnAMeshClothAndMissingArrayEntries) {
+  const std::string e = scene_error("[cloth]\nmesh = \"meshes/sphere.obj\"\nu_axis = [1, 0, 0]\n");
+  EXPECT_NE(e.find("applies to grid cloths only"), std::string::npos) << e;
+  EXPECT_NE(scene_error("[cloth]\nscale = 2.0\n").find("applies to mesh cloths only"),
+            std::string::npos);
+  try {
+    (void)load_scene("hanging", {parse_override("collider.0.friction=0.2")});
+    FAIL();
+  } catch (const Error& e2) {
+    EXPECT_NE(std::string(e2.what()).find("no [[collider]] entries"), std::string::npos)
+        << e2.what();
+  }
+}
+
+TEST(SceneFiles, SelectAllOnAMeshClothIsCheap) {
+  // "all" on a mesh is checked for syntax only at load (the mesh's size is known at bake).
+  const Settings s =
+      load_scene_text("[cloth]\nmesh = \"meshes/sphere.obj\"\n[[pin]]\nselect = \"all\"\n",
+                      "m.toml", "m", DRAPE_SOURCE_DIR "/scenes");
+  EXPECT_EQ(build_model(s).pinned.size(), 482u);
 }
 
 }  // namespace

@@ -2,10 +2,10 @@
 // tearing, blow-up detection.
 #include "helpers.h"
 
-#include <algorithm>
-#include <cmath>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
 
 namespace drape::test {
 namespace {
@@ -122,7 +122,9 @@ damping = 0.0
 type = "plane"
 friction = {}
 thickness = 0.005
-)", mu), "friction.toml", "friction", "");
+)",
+                                             mu),
+                                 "friction.toml", "friction", "");
     Simulation sim(s);
     for (std::size_t i = 0; i < sim.model().particle_count; ++i) sim.mutable_state().vx[i] = 1.0;
     run_frames(sim, 60);
@@ -143,9 +145,9 @@ TEST(Tearing, TearSceneBreaksSprings) {
 }
 
 TEST(Tearing, HugeThresholdBreaksNone) {
-  Simulation sim(load_scene("tear", {{"cloth.grid", "[35, 35]"},
-                                     {"simulation.substeps", "40"},
-                                     {"tearing.max_force", "1e9"}}));
+  Simulation sim(load_scene(
+      "tear",
+      {{"cloth.grid", "[35, 35]"}, {"simulation.substeps", "40"}, {"tearing.max_force", "1e9"}}));
   double max_strain = 0.0;
   for (int f = 0; f < sim.settings().simulation.frame_count(); ++f) {
     sim.advance_frame();
@@ -170,7 +172,72 @@ TEST(BlowUp, IsDetectedAndNamesTheFrame) {
 
 TEST(Mass, IsTheDensityTimesTheArea) {
   const Simulation sim(load_scene("drape"));
-  EXPECT_NEAR(sim.model().total_mass, 0.2 * sim.settings().cloth.width * sim.settings().cloth.height, 1e-12);
+  EXPECT_NEAR(sim.model().total_mass,
+              0.2 * sim.settings().cloth.width * sim.settings().cloth.height, 1e-12);
+}
+
+}  // namespace
+}  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+TEST(Motion, OverlappingMotionsOnOneParticleAddUp) {
+  const Settings s = load_scene_text(R"(
+[simulation]
+substeps = 30
+[cloth]
+grid = [6, 6]
+size = [0.5, 0.5]
+[[pin]]
+select = "corner:top-left"
+[[motion]]
+select = "corner:top-left"
+direction = [1, 0, 0]
+speed = 0.2
+start = 0.1
+end = 0.6
+[[motion]]
+select = "corner:top-left"
+direction = [0, 0, 1]
+speed = 0.1
+start = 0.3
+end = 0.5
+)",
+                                     "two-motions.toml", "two-motions", "");
+  Simulation sim(s);
+  const Vec3 start(sim.model().rest_x[0], sim.model().rest_y[0], sim.model().rest_z[0]);
+  for (int f = 0; f < 60; ++f) sim.advance_frame();
+  const Vec3 at(sim.state().x[0], sim.state().y[0], sim.state().z[0]);
+  EXPECT_LT((at - start - Vec3(0.2 * 0.5, 0.0, 0.1 * 0.2)).norm(), 1e-9)
+      << (at - start).transpose();
+}
+
+}  // namespace
+}  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// The parallel passes write disjoint particles and sum in a fixed order: the same bits for any
+// thread count, for every solver.
+TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
+  for (const std::string& solver : solver_names()) {
+    std::vector<double> result[2];
+    for (int threads : {1, 2}) {
+      // Explicit Euler gains energy in every undamped mode and blows up once the sheet hits the
+      // sphere (frame ~16): compare it over the free fall only.
+      const int frames = solver == "explicit-euler" ? 12 : 30;
+      Simulation sim(load_scene("drape", {{"simulation.solver", solver},
+                                          {"simulation.threads", std::to_string(threads)}}));
+      for (int f = 0; f < frames; ++f) sim.advance_frame();
+      const State& s = sim.state();
+      for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz})
+        result[threads - 1].insert(result[threads - 1].end(), v->begin(), v->end());
+    }
+    ASSERT_EQ(result[0].size(), result[1].size());
+    EXPECT_TRUE(result[0] == result[1]) << solver;  // exact equality, not a tolerance
+  }
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Floating-point exceptions trap in every test: a NaN, a division by zero or an overflow fails
 // the test loudly (SIGFPE) instead of spreading silently through a simulation.
-#include <cfenv>
 #include <gtest/gtest.h>
+#include <cfenv>
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);

@@ -3,12 +3,12 @@
 
 #include "progress.h"
 
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <numeric>
 
 namespace fs = std::filesystem;
@@ -20,9 +20,12 @@ constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
 
 int exit_code(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::kInput: return kExitInput;
-    case ErrorKind::kIo: return kExitIo;
-    case ErrorKind::kBlowUp: return kExitBlowUp;
+    case ErrorKind::kInput:
+      return kExitInput;
+    case ErrorKind::kIo:
+      return kExitIo;
+    case ErrorKind::kBlowUp:
+      return kExitBlowUp;
   }
   return 1;
 }
@@ -35,8 +38,8 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
 
 bool is_drape_output(const fs::path& p) {
   const std::string name = p.filename().string();
-  return name == "stats.csv" || (name.starts_with("frame_") &&
-                                 (name.ends_with(".obj") || name.ends_with(".obj.part")));
+  return name == "stats.csv" ||
+         (name.starts_with("frame_") && (name.ends_with(".obj") || name.ends_with(".obj.part")));
 }
 
 // An empty or new folder is used as is. A non-empty one is refused unless --force, and then
@@ -55,7 +58,8 @@ void prepare_output(const fs::path& dir, bool force) {
       if (entry.is_regular_file() && is_drape_output(entry.path())) fs::remove(entry.path());
   }
   fs::create_directories(dir, ec);
-  if (ec) throw Error(ErrorKind::kIo, fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+  if (ec)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
 }
 
 struct RunOptions {
@@ -70,7 +74,7 @@ struct RunOptions {
 int run(const RunOptions& o) {
   Settings settings = load_scene(o.scene, parse_overrides(o.sets));
   const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
-  const fs::path dir = !o.out.empty() ? fs::path(o.out)
+  const fs::path dir = !o.out.empty()                 ? fs::path(o.out)
                        : !settings.output.dir.empty() ? fs::path(settings.output.dir)
                                                       : fs::path("out") / settings.name;
   Simulation sim(settings);  // validates the model before anything is written
@@ -84,7 +88,8 @@ int run(const RunOptions& o) {
                settings.simulation.fps, sim.dt(), settings.simulation.solver);
   StatsWriter stats((dir / "stats.csv").string());
   auto write_frame = [&](int f) {
-    if (write_obj_frames && f % every == 0) write_obj((dir / frame_file_name(f)).string(), model, sim.state());
+    if (write_obj_frames && f % every == 0)
+      write_obj((dir / frame_file_name(f)).string(), model, sim.state());
     stats.write(sim.stats());
   };
   write_frame(0);
@@ -107,7 +112,8 @@ int run(const RunOptions& o) {
     return exit_code(e.kind());
   }
   progress.finish();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   const FrameStats last = sim.stats();
   if (!o.quiet) {
     fmt::print("  frames:          {} ({:.3g} s simulated)\n", frames, last.time);
@@ -137,29 +143,33 @@ int info(const std::string& scene, const std::vector<std::string>& sets) {
   fmt::print("scene:       {} ({})\n", s.name, s.source);
   if (!s.description.empty()) fmt::print("             {}\n", s.description);
   if (s.cloth.is_grid())
-    fmt::print("cloth:       grid {} x {}, {} x {} m\n", s.cloth.nu, s.cloth.nv, s.cloth.width, s.cloth.height);
+    fmt::print("cloth:       grid {} x {}, {} x {} m\n", s.cloth.nu, s.cloth.nv, s.cloth.width,
+               s.cloth.height);
   else
     fmt::print("cloth:       mesh {}\n", s.cloth.mesh);
   fmt::print("particles:   {}\n", m.particle_count);
-  fmt::print("springs:     {} ({} structural, {} shear, {} bending)\n", m.springs.size(), by_kind[0],
-             by_kind[1], by_kind[2]);
+  fmt::print("springs:     {} ({} structural, {} shear, {} bending)\n", m.springs.size(),
+             by_kind[0], by_kind[1], by_kind[2]);
   fmt::print("triangles:   {}\n", m.triangles.size() / 3);
   fmt::print("mass:        {:.6g} kg ({} kg/m^2)\n", m.total_mass, s.material.density);
-  fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps)\n", s.simulation.solver, sim.dt(),
-             s.simulation.fps, s.simulation.substeps);
+  fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps)\n", s.simulation.solver,
+             sim.dt(), s.simulation.fps, s.simulation.substeps);
   fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
   fmt::print("pinned:      {} particles\n", m.pinned.size());
   for (const ColliderSettings& c : s.colliders) {
     if (c.type == ColliderType::kPlane)
-      fmt::print("collider:    plane through ({}, {}, {}) normal ({}, {}, {}), friction {}\n", c.point.x(),
-                 c.point.y(), c.point.z(), c.normal.x(), c.normal.y(), c.normal.z(), c.friction);
+      fmt::print("collider:    plane through ({}, {}, {}) normal ({}, {}, {}), friction {}\n",
+                 c.point.x(), c.point.y(), c.point.z(), c.normal.x(), c.normal.y(), c.normal.z(),
+                 c.friction);
     else
-      fmt::print("collider:    sphere centre ({:.4g}, {:.4g}, {:.4g}) radius {:.4g} m{}, friction {}\n",
-                 c.center.x(), c.center.y(), c.center.z(), c.radius,
-                 c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh), c.friction);
+      fmt::print(
+          "collider:    sphere centre ({:.4g}, {:.4g}, {:.4g}) radius {:.4g} m{}, friction {}\n",
+          c.center.x(), c.center.y(), c.center.z(), c.radius,
+          c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh), c.friction);
   }
   if (s.tearing.enabled)
-    fmt::print("tearing:     max_force {} N, max_strain {}\n", s.tearing.max_force, s.tearing.max_strain);
+    fmt::print("tearing:     max_force {} N, max_strain {}\n", s.tearing.max_force,
+               s.tearing.max_strain);
   return 0;
 }
 
@@ -169,6 +179,7 @@ struct BenchOptions {
   std::string solver;
   int frames = 30;
   int repeats = 3;
+  int threads = 0;
 };
 
 // Times the step loop (no output). Substeps grow with the grid so that the explicit integrators
@@ -183,6 +194,7 @@ int bench(const BenchOptions& o) {
     sets.push_back({"simulation.substeps", std::to_string(std::max(1, substeps))});
   }
   if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
+  if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});
   const Settings s = load_scene(o.scene, sets);
   std::vector<double> ms_per_frame;
   std::size_t particles = 0, springs = 0;
@@ -194,15 +206,21 @@ int bench(const BenchOptions& o) {
     const auto begin = std::chrono::steady_clock::now();
     for (int f = 0; f < o.frames; ++f) sim.advance_frame();
     ms_per_frame.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count() / o.frames);
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin)
+            .count() /
+        o.frames);
   }
   std::sort(ms_per_frame.begin(), ms_per_frame.end());
   const double median = ms_per_frame[ms_per_frame.size() / 2];
   const double steps_per_s = s.simulation.substeps * 1e3 / median;
-  fmt::print("scene {} grid {}x{} solver {}: {} particles, {} springs, {} substeps/frame\n", s.name,
-             s.cloth.nu, s.cloth.nv, s.simulation.solver, particles, springs, s.simulation.substeps);
-  fmt::print("  {:.3f} ms/frame (median of {} x {} frames), {:.3f} ms/step, {:.3g} particle-steps/s\n",
-             median, o.repeats, o.frames, median / s.simulation.substeps, steps_per_s * double(particles));
+  fmt::print(
+      "scene {} grid {}x{} solver {} threads {}: {} particles, {} springs, {} substeps/frame\n",
+      s.name, s.cloth.nu, s.cloth.nv, s.simulation.solver,
+      s.simulation.threads > 0 ? std::to_string(s.simulation.threads) : "all", particles, springs,
+      s.simulation.substeps);
+  fmt::print(
+      "  {:.3f} ms/frame (median of {} x {} frames), {:.3f} ms/step, {:.3g} particle-steps/s\n",
+      median, o.repeats, o.frames, median / s.simulation.substeps, steps_per_s * double(particles));
   return 0;
 }
 
@@ -216,10 +234,12 @@ int main(int argc, char** argv) {
   RunOptions run_opts;
   CLI::App* run_cmd = app.add_subcommand("run", "run a scene and write OBJ frames and stats.csv");
   run_cmd->add_option("scene", run_opts.scene, "scene file or built-in name (default: drape)");
-  run_cmd->add_option("--out,-o", run_opts.out, "output folder (default: [output] dir or out/<scene>)");
+  run_cmd->add_option("--out,-o", run_opts.out,
+                      "output folder (default: [output] dir or out/<scene>)");
   run_cmd->add_option("--frames,-n", run_opts.frames, "number of frames (default: duration x fps)")
       ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--set,-s", run_opts.sets, "override a scene key: key.path=value (repeatable)");
+  run_cmd->add_option("--set,-s", run_opts.sets,
+                      "override a scene key: key.path=value (repeatable)");
   run_cmd->add_flag("--force,-f", run_opts.force, "replace drape outputs in a non-empty folder");
   run_cmd->add_flag("--quiet,-q", run_opts.quiet, "no progress bar and no summary");
 
@@ -227,16 +247,21 @@ int main(int argc, char** argv) {
 
   std::string info_scene;
   std::vector<std::string> info_sets;
-  CLI::App* info_cmd = app.add_subcommand("info", "print a scene's particles, springs, dt and mass");
+  CLI::App* info_cmd =
+      app.add_subcommand("info", "print a scene's particles, springs, dt and mass");
   info_cmd->add_option("scene", info_scene, "scene file or built-in name")->required();
   info_cmd->add_option("--set,-s", info_sets, "override a scene key: key.path=value");
 
   BenchOptions bench_opts;
   CLI::App* bench_cmd = app.add_subcommand("bench", "time the step loop");
   bench_cmd->add_option("--scene", bench_opts.scene, "scene to time (default: drape)");
-  bench_cmd->add_option("--grid", bench_opts.grid, "grid size N (N x N particles)")->check(CLI::Range(2, 4096));
+  bench_cmd->add_option("--grid", bench_opts.grid, "grid size N (N x N particles)")
+      ->check(CLI::Range(2, 4096));
   bench_cmd->add_option("--solver", bench_opts.solver, "solver name");
-  bench_cmd->add_option("--frames", bench_opts.frames, "timed frames per repeat")->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--frames", bench_opts.frames, "timed frames per repeat")
+      ->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--threads", bench_opts.threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1, 256));
   bench_cmd->add_option("--repeats", bench_opts.repeats, "repeats (the median is printed)")
       ->check(CLI::PositiveNumber);
 

@@ -1,15 +1,17 @@
 #include "progress.h"
 
-#include <cstdio>
 #include <fmt/format.h>
-#include <string>
 #include <unistd.h>
+#include <cstdio>
+#include <string>
 
 namespace drape::cli {
 
 Progress::Progress(int total, bool enabled)
-    : total_(total), enabled_(enabled && isatty(STDERR_FILENO)),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+    : total_(total),
+      enabled_(enabled && isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
 
 void Progress::update(int done) {
   if (!enabled_) return;

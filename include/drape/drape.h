@@ -2,9 +2,9 @@
 #pragma once
 
 #include <drape/error.h>
-#include <drape/settings.h>
-#include <drape/scene.h>
 #include <drape/model.h>
-#include <drape/state.h>
-#include <drape/simulation.h>
 #include <drape/output.h>
+#include <drape/scene.h>
+#include <drape/settings.h>
+#include <drape/simulation.h>
+#include <drape/state.h>

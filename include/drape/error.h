@@ -8,9 +8,9 @@
 namespace drape {
 
 enum class ErrorKind {
-  kInput,    // a scene, an override or a mesh is wrong: exit 2
-  kIo,       // a file could not be read or written: exit 3
-  kBlowUp,   // the simulation diverged (NaN or runaway energy): exit 4
+  kInput,   // a scene, an override or a mesh is wrong: exit 2
+  kIo,      // a file could not be read or written: exit 3
+  kBlowUp,  // the simulation diverged (NaN or runaway energy): exit 4
 };
 
 class Error : public std::runtime_error {

@@ -18,6 +18,7 @@ struct SimulationSettings {
   int substeps = 80;      // solver steps per frame: dt = 1 / (fps * substeps)
   std::string solver = "symplectic-euler";
   Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
+  int threads = 0;  // worker threads, 0 = all cores; results are the same bits for any count
 
   double dt() const { return 1.0 / (double(fps) * double(substeps)); }
   int frame_count() const;  // frames in `duration` (rounded to nearest)
@@ -27,25 +28,25 @@ struct SimulationSettings {
 // the grid: model.cpp maps them onto springs by each spring's share of the sheet.
 struct MaterialSettings {
   std::string name = "default";
-  double density = 0.2;     // kg/m^2, areal density
-  double stretch = 500.0;   // N/m, membrane stretch modulus (force per width per unit strain)
-  double shear = 50.0;      // N/m, in-plane shear modulus (crossed diagonal springs)
-  double bend = 5.0;        // N/m, modulus of the report's skip-one bending springs
-  double damping = 0.005;   // N*s/m, viscous modulus along springs (force per width per strain/s)
-  double drag = 0.05;       // N*s/m^3 = kg/(m^2 s), air drag per unit area and velocity
+  double density = 0.2;    // kg/m^2, areal density
+  double stretch = 500.0;  // N/m, membrane stretch modulus (force per width per unit strain)
+  double shear = 50.0;     // N/m, in-plane shear modulus (crossed diagonal springs)
+  double bend = 5.0;       // N/m, modulus of the report's skip-one bending springs
+  double damping = 0.005;  // N*s/m, viscous modulus along springs (force per width per strain/s)
+  double drag = 0.05;      // N*s/m^3 = kg/(m^2 s), air drag per unit area and velocity
 };
 
 struct ClothSettings {
   // Either a rectangular grid (mesh empty) or a triangle mesh read from an OBJ file.
-  int nu = 70;                    // particles along the width (u axis, columns)
-  int nv = 70;                    // particles along the height (v axis, rows, row 0 = top)
-  double width = 1.0;             // m, along u
-  double height = 1.0;            // m, along v
-  Vec3 center{0.0, 1.0, 0.0};     // m, centre of the sheet (grid) or translation (mesh)
-  Vec3 u_axis{1.0, 0.0, 0.0};     // direction of the columns (unit after validation)
-  Vec3 v_axis{0.0, 0.0, 1.0};     // direction from row 0 to the last row (unit, orthogonal to u)
-  std::string mesh;               // path of an OBJ triangle mesh, resolved against the scene
-  double mesh_scale = 1.0;        // mesh coordinates are multiplied by this, then translated
+  int nu = 70;                 // particles along the width (u axis, columns)
+  int nv = 70;                 // particles along the height (v axis, rows, row 0 = top)
+  double width = 1.0;          // m, along u
+  double height = 1.0;         // m, along v
+  Vec3 center{0.0, 1.0, 0.0};  // m, centre of the sheet (grid) or translation (mesh)
+  Vec3 u_axis{1.0, 0.0, 0.0};  // direction of the columns (unit after validation)
+  Vec3 v_axis{0.0, 0.0, 1.0};  // direction from row 0 to the last row (unit, orthogonal to u)
+  std::string mesh;            // path of an OBJ triangle mesh, resolved against the scene
+  double mesh_scale = 1.0;     // mesh coordinates are multiplied by this, then translated
   bool is_grid() const { return mesh.empty(); }
 };
 
@@ -84,16 +85,16 @@ struct TearingSettings {
 };
 
 struct OutputSettings {
-  std::string dir;      // output folder; empty = "out/<scene name>"
-  bool obj = true;      // one OBJ per written frame
-  int every = 1;        // write an OBJ every N frames (stats.csv gets every frame)
+  std::string dir;  // output folder; empty = "out/<scene name>"
+  bool obj = true;  // one OBJ per written frame
+  int every = 1;    // write an OBJ every N frames (stats.csv gets every frame)
 };
 
 struct Settings {
-  std::string name = "scene";   // scene name (file stem or built-in name)
-  std::string description;      // one line, shown by `drape scenes`
-  std::string source;           // where it came from, for messages ("scenes/drape.toml")
-  std::string base_dir;         // folder that relative paths resolve against ("" = built-in)
+  std::string name = "scene";  // scene name (file stem or built-in name)
+  std::string description;     // one line, shown by `drape scenes`
+  std::string source;          // where it came from, for messages ("scenes/drape.toml")
+  std::string base_dir;        // folder that relative paths resolve against ("" = built-in)
   SimulationSettings simulation;
   ClothSettings cloth;
   MaterialSettings material;

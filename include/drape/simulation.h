@@ -69,8 +69,8 @@ class Simulation {
   State state_;
   std::unique_ptr<Solver> solver_;
   std::unique_ptr<StepContext> context_;
-  std::vector<std::uint8_t> kinematic_;  // per particle: pinned or moved this step
-  double energy_limit_ = 0.0;            // J: kinetic energy above this is a blow-up
+  std::vector<std::uint8_t> driven_;  // per particle: moved by a motion this step
+  double energy_limit_ = 0.0;         // J: kinetic energy above this is a blow-up
   double last_frame_ms_ = 0.0;
   int frame_ = 0;
   std::int64_t steps_ = 0;  // steps taken; time = steps * dt

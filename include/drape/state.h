@@ -16,7 +16,7 @@ struct State {
   std::vector<double> stiffness;     // per spring, N/m: the model's, or 0 once broken
   std::vector<double> damping;       // per spring, N*s/m: the model's, or 0 once broken
   std::size_t broken_count = 0;
-  double time = 0.0;                 // s
+  double time = 0.0;  // s
 
   static State from_model(const Model& model);
 };

@@ -5,29 +5,35 @@ namespace drape::detail {
 namespace {
 
 // The list of collider shapes.
-void collide_one(const ColliderSettings& c, State& s) {
+void collide_one(const ColliderSettings& c, State& s, int threads) {
   switch (c.type) {
-    case ColliderType::kPlane: collide_plane(c, s); break;
-    case ColliderType::kSphere: collide_sphere(c, s); break;
+    case ColliderType::kPlane:
+      collide_plane(c, s, threads);
+      break;
+    case ColliderType::kSphere:
+      collide_sphere(c, s, threads);
+      break;
   }
 }
 
 std::size_t count_one(const ColliderSettings& c, const State& s) {
   switch (c.type) {
-    case ColliderType::kPlane: return count_inside_plane(c, s);
-    case ColliderType::kSphere: return count_inside_sphere(c, s);
+    case ColliderType::kPlane:
+      return count_inside_plane(c, s);
+    case ColliderType::kSphere:
+      return count_inside_sphere(c, s);
   }
   return 0;
 }
 
 }  // namespace
 
-void collide_all(const std::vector<ColliderSettings>& colliders, State& s) {
+void collide_all(const std::vector<ColliderSettings>& colliders, State& s, int threads) {
   // Where two colliders meet (a sphere resting on the ground) pushing out of one can push into
   // the other; a second pass settles such particles. Each pass is a projection, so it converges.
   const int passes = colliders.size() > 1 ? 2 : 1;
   for (int pass = 0; pass < passes; ++pass)
-    for (const ColliderSettings& c : colliders) collide_one(c, s);
+    for (const ColliderSettings& c : colliders) collide_one(c, s, threads);
 }
 
 std::size_t count_penetrations(const std::vector<ColliderSettings>& colliders, const State& s) {

@@ -7,10 +7,13 @@
 #include <drape/state.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace drape::detail {
+
+inline constexpr std::size_t kCollideGrain = 2048;  // fewer particles: one thread
 
 // Pushes particle i out to distance `thickness` along the outward normal n (phi < 0 is the
 // depth below the offset surface) and applies the velocity response: an inelastic normal
@@ -33,13 +36,14 @@ inline void respond(State& s, std::size_t i, double phi, double nx, double ny, d
   s.vz[i] = keep * tz + vn_new * nz;
 }
 
-void collide_plane(const ColliderSettings& c, State& s);
-void collide_sphere(const ColliderSettings& c, State& s);
+// Each particle is handled on its own, so the passes run on `threads` OpenMP threads.
+void collide_plane(const ColliderSettings& c, State& s, int threads);
+void collide_sphere(const ColliderSettings& c, State& s, int threads);
 std::size_t count_inside_plane(const ColliderSettings& c, const State& s);
 std::size_t count_inside_sphere(const ColliderSettings& c, const State& s);
 
 // All colliders, in scene order; only particles with inverse mass > 0 are moved.
-void collide_all(const std::vector<ColliderSettings>& colliders, State& s);
+void collide_all(const std::vector<ColliderSettings>& colliders, State& s, int threads);
 // Free particles whose centre is inside any collider's surface (deeper than 1 nm).
 std::size_t count_penetrations(const std::vector<ColliderSettings>& colliders, const State& s);
 

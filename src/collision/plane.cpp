@@ -3,10 +3,12 @@
 
 namespace drape::detail {
 
-void collide_plane(const ColliderSettings& c, State& s) {
+void collide_plane(const ColliderSettings& c, State& s, int threads) {
   const double nx = c.normal.x(), ny = c.normal.y(), nz = c.normal.z();
   const double offset = c.point.dot(c.normal) + c.thickness;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
+  const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (s.x.size() > kCollideGrain)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     if (s.inv_mass[i] == 0.0) continue;
     const double phi = s.x[i] * nx + s.y[i] * ny + s.z[i] * nz - offset;
     if (phi < 0.0) respond(s, i, phi, nx, ny, nz, c.friction, c.restitution);

@@ -3,9 +3,11 @@
 
 namespace drape::detail {
 
-void collide_sphere(const ColliderSettings& c, State& s) {
+void collide_sphere(const ColliderSettings& c, State& s, int threads) {
   const double reach = c.radius + c.thickness;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
+  const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (s.x.size() > kCollideGrain)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     if (s.inv_mass[i] == 0.0) continue;
     const double dx = s.x[i] - c.center.x(), dy = s.y[i] - c.center.y(), dz = s.z[i] - c.center.z();
     const double d2 = dx * dx + dy * dy + dz * dz;

@@ -3,8 +3,8 @@
 #include <drape/error.h>
 
 #include <fmt/format.h>
-#include <sstream>
 #include <tiny_obj_loader.h>
+#include <sstream>
 
 namespace drape::detail {
 
@@ -24,8 +24,8 @@ TriangleMesh parse_obj(const std::string& text, const std::string& who) {
   if (n == 0) throw Error(ErrorKind::kInput, fmt::format("{}: the OBJ mesh has no vertices", who));
   mesh.positions.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    mesh.positions[i] = Vec3(attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
-                             attrib.vertices[3 * i + 2]);
+    mesh.positions[i] =
+        Vec3(attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]);
   mesh.u.assign(n, 0.0);
   mesh.v.assign(n, 0.0);
   std::vector<bool> has_uv(n, false);

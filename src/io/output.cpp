@@ -1,11 +1,11 @@
 #include <drape/error.h>
 #include <drape/output.h>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 
 namespace drape {
 
@@ -21,11 +21,14 @@ bool triangle_intact(const Model& m, const State& s, std::size_t t) {
 
 }  // namespace
 
-std::string frame_file_name(int frame) { return fmt::format("frame_{:04d}.obj", frame); }
+std::string frame_file_name(int frame) {
+  return fmt::format("frame_{:04d}.obj", frame);
+}
 
 std::size_t intact_triangle_count(const Model& model, const State& state) {
   std::size_t n = 0;
-  for (std::size_t t = 0; t < model.triangles.size() / 3; ++t) n += triangle_intact(model, state, t);
+  for (std::size_t t = 0; t < model.triangles.size() / 3; ++t)
+    n += triangle_intact(model, state, t);
   return n;
 }
 
@@ -38,7 +41,8 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
   for (std::size_t t = 0; t < tris; ++t) {
     intact[t] = triangle_intact(m, s, t);
     if (!intact[t]) continue;
-    const std::int32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    const std::int32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1],
+                       c = m.triangles[3 * t + 2];
     const double ex = s.x[b] - s.x[a], ey = s.y[b] - s.y[a], ez = s.z[b] - s.z[a];
     const double fx = s.x[c] - s.x[a], fy = s.y[c] - s.y[a], fz = s.z[c] - s.z[a];
     const double cx = ey * fz - ez * fy, cy = ez * fx - ex * fz, cz = ex * fy - ey * fx;
@@ -65,22 +69,27 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
   // Written beside the target and renamed, so a stopped run never leaves half a frame.
   const std::string tmp = path + ".part";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", tmp, std::strerror(errno)));
+  if (!f)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", tmp, std::strerror(errno)));
   const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
   if (std::fclose(f) != 0 || !ok)
     throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", tmp, std::strerror(errno)));
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(ErrorKind::kIo, fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+  if (ec)
+    throw Error(ErrorKind::kIo,
+                fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
 }
 
 const char* StatsWriter::header() {
-  return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,penetrations,step_ms";
+  return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,penetrations,step_"
+         "ms";
 }
 
 StatsWriter::StatsWriter(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  if (!file_)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
   fmt::print(file_, "{}\n", header());
   std::fflush(file_);
 }

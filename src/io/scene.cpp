@@ -10,9 +10,9 @@
 #include "model/materials.h"
 #include "model/selectors.h"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 
@@ -23,9 +23,9 @@ using detail::TableReader;
 
 namespace {
 
-const std::vector<std::string> kSections = {"description", "simulation", "cloth",    "material",
-                                            "collider",    "pin",        "motion",   "tearing",
-                                            "output"};
+const std::vector<std::string> kSections = {"description", "simulation", "cloth",
+                                            "material",    "collider",   "pin",
+                                            "motion",      "tearing",    "output"};
 
 const toml::table& section_table(const toml::table& root, const std::string& key,
                                  const std::string& source) {
@@ -33,7 +33,8 @@ const toml::table& section_table(const toml::table& root, const std::string& key
   const toml::node* n = root.get(key);
   if (!n) return empty;
   if (!n->is_table())
-    throw Error(ErrorKind::kInput, fmt::format("{}: [{}] must be a table", detail::where(*n, source), key));
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: [{}] must be a table", detail::where(*n, source), key));
   return *n->as_table();
 }
 
@@ -47,8 +48,10 @@ std::vector<const toml::table*> table_array(const toml::table& root, const std::
   const toml::array* a = n->as_array();
   if (a)
     for (const toml::node& e : *a) {
-      if (!e.is_table()) a = nullptr;
-      else out.push_back(e.as_table());
+      if (!e.is_table())
+        a = nullptr;
+      else
+        out.push_back(e.as_table());
     }
   if (!a)
     throw Error(ErrorKind::kInput, fmt::format("{}: {} must be written as [[{}]] tables",
@@ -63,6 +66,7 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   r.read("substeps", s.substeps, Range::closed(1, 1000000));
   r.read("solver", s.solver, solver_names());
   r.read("gravity", s.gravity);
+  r.read("threads", s.threads, Range::closed(0, 256));
   r.finish();
 }
 
@@ -98,13 +102,14 @@ void read_cloth(const toml::table& t, Settings& s) {
   r.read("material", material, detail::material_names());
   if (!material.empty()) s.material = *detail::find_material(material);
   if (!c.mesh.empty()) {
-    if (r.has("grid") || r.has("size")) r.fail("mesh", "give either `mesh` or `grid`/`size`, not both");
+    for (const char* grid_key : {"grid", "size", "u_axis", "v_axis"})
+      if (r.has(grid_key)) r.fail(grid_key, "applies to grid cloths only (this cloth is a mesh)");
     check_readable_asset(r, "mesh", c.mesh, s);
   }
+  if (c.mesh.empty() && r.has("scale")) r.fail("scale", "applies to mesh cloths only");
   c.u_axis.normalize();
   c.v_axis.normalize();
-  if (std::abs(c.u_axis.dot(c.v_axis)) > 1e-6)
-    r.fail("v_axis", "must be perpendicular to u_axis");
+  if (std::abs(c.u_axis.dot(c.v_axis)) > 1e-6) r.fail("v_axis", "must be perpendicular to u_axis");
   r.finish();
 }
 
@@ -114,7 +119,8 @@ void read_material(const toml::table& t, const std::string& source, MaterialSett
   r.finish();
 }
 
-ColliderSettings read_collider(const toml::table& t, const std::string& section, const Settings& s) {
+ColliderSettings read_collider(const toml::table& t, const std::string& section,
+                               const Settings& s) {
   ColliderSettings c;
   TableReader r(t, section, s.source);
   std::string type;
@@ -138,13 +144,16 @@ ColliderSettings read_collider(const toml::table& t, const std::string& section,
         r.fail("mesh", "give either `mesh` or `center` and `radius`, not both");
       check_readable_asset(r, "mesh", c.mesh, s);
       const std::string who = c.mesh;
-      const detail::TriangleMesh mesh = detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), who);
+      const detail::TriangleMesh mesh =
+          detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), who);
       detail::SphereFit fit;
       if (!detail::fit_sphere(mesh.positions, fit))
-        r.fail("mesh", fmt::format("'{}' does not define a sphere (too few or coplanar vertices)", who));
+        r.fail("mesh",
+               fmt::format("'{}' does not define a sphere (too few or coplanar vertices)", who));
       if (fit.rms_error > 0.05 * fit.radius)
-        r.fail("mesh", fmt::format("'{}' is not close to a sphere (RMS error {:.3g} m for radius {:.3g} m)",
-                                   who, fit.rms_error, fit.radius));
+        r.fail("mesh",
+               fmt::format("'{}' is not close to a sphere (RMS error {:.3g} m for radius {:.3g} m)",
+                           who, fit.rms_error, fit.radius));
       c.center = fit.center;
       c.radius = fit.radius;
     }
@@ -159,7 +168,7 @@ void read_selectors(TableReader& r, std::vector<std::string>& select, const Sett
   r.read_strings("select", select);
   if (select.empty()) r.fail("select", "missing; e.g. select = \"corner:top-left\"");
   const int nu = s.cloth.is_grid() ? s.cloth.nu : 0, nv = s.cloth.is_grid() ? s.cloth.nv : 0;
-  const std::size_t count = s.cloth.is_grid() ? std::size_t(nu) * std::size_t(nv) : 1u << 30;
+  const std::size_t count = s.cloth.is_grid() ? std::size_t(nu) * std::size_t(nv) : 0;
   for (const std::string& sel : select) {
     const detail::Selection found = detail::resolve_selector(sel, nu, nv, count);
     if (!found.error.empty()) r.fail("select", found.error);
@@ -222,7 +231,8 @@ void apply_override(toml::table& root, const Override& o) {
   std::vector<std::string> segments;
   std::stringstream ss(o.path);
   for (std::string seg; std::getline(ss, seg, '.');) {
-    if (seg.empty()) throw Error(ErrorKind::kInput, fmt::format("{}: empty key in the path", source));
+    if (seg.empty())
+      throw Error(ErrorKind::kInput, fmt::format("{}: empty key in the path", source));
     segments.push_back(seg);
   }
   toml::node* current = &root;
@@ -230,6 +240,14 @@ void apply_override(toml::table& root, const Override& o) {
     const std::string& seg = segments[i];
     toml::node* next = nullptr;
     if (toml::table* t = current->as_table()) {
+      const std::string& after = segments[i + 1];
+      const bool index_follows =
+          !after.empty() && after.find_first_not_of("0123456789") == std::string::npos;
+      if (!t->contains(seg) && index_follows)
+        throw Error(ErrorKind::kInput,
+                    fmt::format("{}: the scene has no [[{}]] entries; --set changes existing "
+                                "entries only (add them to the scene file)",
+                                source, seg));
       if (!t->contains(seg)) t->insert(seg, toml::table{});
       next = t->get(seg);
     } else if (toml::array* a = current->as_array()) {
@@ -256,8 +274,9 @@ void apply_override(toml::table& root, const Override& o) {
 Override parse_override(std::string_view text) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    throw Error(ErrorKind::kInput,
-                fmt::format("--set {}: expected key.path=value, e.g. simulation.substeps=40", text));
+    throw Error(
+        ErrorKind::kInput,
+        fmt::format("--set {}: expected key.path=value, e.g. simulation.substeps=40", text));
   return {std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
 }
 
@@ -294,7 +313,8 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   const auto motions = table_array(root, "motion", source);
   for (std::size_t i = 0; i < motions.size(); ++i)
     s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
-  if (root.contains("tearing")) read_tearing(section_table(root, "tearing", source), source, s.tearing);
+  if (root.contains("tearing"))
+    read_tearing(section_table(root, "tearing", source), source, s.tearing);
   read_output(section_table(root, "output", source), source, s.output);
   return s;
 }
@@ -321,10 +341,10 @@ Settings load_scene(const std::string& path_or_name, const std::vector<Override>
   const std::string near = detail::closest_match(path_or_name, names);
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-  throw Error(ErrorKind::kInput,
-              fmt::format("{}: no such scene file or built-in scene{}; built-in scenes: {}",
-                          path_or_name, near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near),
-                          list));
+  throw Error(
+      ErrorKind::kInput,
+      fmt::format("{}: no such scene file or built-in scene{}; built-in scenes: {}", path_or_name,
+                  near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near), list));
 }
 
 std::vector<BuiltinScene> builtin_scenes() {
@@ -335,8 +355,8 @@ std::vector<BuiltinScene> builtin_scenes() {
     const std::string name(path.substr(0, path.size() - 5));
     std::string description;
     try {
-      const toml::table t = toml::parse(
-          std::string_view(reinterpret_cast<const char*>(a->data), a->size), name);
+      const toml::table t =
+          toml::parse(std::string_view(reinterpret_cast<const char*>(a->data), a->size), name);
       description = t["description"].value_or(std::string());
     } catch (const toml::parse_error&) {
       description = "(does not parse)";
@@ -355,10 +375,11 @@ std::string read_asset(const std::string& base_dir, const std::string& relative_
       return std::string(reinterpret_cast<const char*>(asset->data), asset->size);
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no built-in asset '{}' (built-in scenes can only use the meshes "
-                            "under scenes/)", who, relative_path));
+                            "under scenes/)",
+                            who, relative_path));
   }
   const fs::path p = fs::path(relative_path).is_absolute() ? fs::path(relative_path)
-                                                            : fs::path(base_dir) / relative_path;
+                                                           : fs::path(base_dir) / relative_path;
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
     throw Error(ErrorKind::kInput, fmt::format("mesh file '{}' not found", p.string()));

@@ -6,9 +6,9 @@
 #include <drape/error.h>
 #include <drape/settings.h>
 
+#include <toml++/toml.h>
 #include <string>
 #include <string_view>
-#include <toml++/toml.h>
 #include <vector>
 
 namespace drape::detail {

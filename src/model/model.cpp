@@ -16,9 +16,9 @@
 #include "io/obj_reader.h"
 #include "model/selectors.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <map>
 
 namespace drape {
@@ -54,7 +54,8 @@ void build_grid(const Settings& s, Model& m) {
   auto id = [nu](int i, int j) { return std::int32_t(j * nu + i); };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
-      const Vec3 p = c.center + (i * dx - 0.5 * c.width) * c.u_axis + (j * dy - 0.5 * c.height) * c.v_axis;
+      const Vec3 p =
+          c.center + (i * dx - 0.5 * c.width) * c.u_axis + (j * dy - 0.5 * c.height) * c.v_axis;
       const std::int32_t k = id(i, j);
       m.rest_x[k] = p.x();
       m.rest_y[k] = p.y();
@@ -67,7 +68,8 @@ void build_grid(const Settings& s, Model& m) {
   const double quarter = 0.25 * dx * dy;
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i)
-      for (std::int32_t k : {id(i, j), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)}) m.area[k] += quarter;
+      for (std::int32_t k : {id(i, j), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)})
+        m.area[k] += quarter;
 
   // Spring indices by position, for the triangles' edge -> spring table.
   std::vector<std::int32_t> horizontal(m.particle_count, -1), vertical(m.particle_count, -1),
@@ -77,36 +79,43 @@ void build_grid(const Settings& s, Model& m) {
     for (int i = 0; i + 1 < nu; ++i) {
       const double w = (j == 0 || j == nv - 1) ? 0.5 * dy : dy;
       horizontal[id(i, j)] = next();
-      add_spring(m, id(i, j), id(i + 1, j), w / dx, SpringKind::kStructural, mat.stretch, mat.damping);
+      add_spring(m, id(i, j), id(i + 1, j), w / dx, SpringKind::kStructural, mat.stretch,
+                 mat.damping);
     }
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const double w = (i == 0 || i == nu - 1) ? 0.5 * dx : dx;
       vertical[id(i, j)] = next();
-      add_spring(m, id(i, j), id(i, j + 1), w / dy, SpringKind::kStructural, mat.stretch, mat.damping);
+      add_spring(m, id(i, j), id(i, j + 1), w / dy, SpringKind::kStructural, mat.stretch,
+                 mat.damping);
     }
   const double shear_share = 2.0 * dx * dy / (dx * dx + dy * dy);
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
       diagonal[id(i, j)] = next();
-      add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear, mat.damping);
-      add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear, mat.damping);
+      add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear,
+                 mat.damping);
+      add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear,
+                 mat.damping);
     }
   // The report's bending: springs that skip one particle along rows and columns.
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i + 2 < nu; ++i) {
       const double w = (j == 0 || j == nv - 1) ? 0.5 * dy : dy;
-      add_spring(m, id(i, j), id(i + 2, j), w / (2 * dx), SpringKind::kBending, mat.bend, mat.damping);
+      add_spring(m, id(i, j), id(i + 2, j), w / (2 * dx), SpringKind::kBending, mat.bend,
+                 mat.damping);
     }
   for (int j = 0; j + 2 < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const double w = (i == 0 || i == nu - 1) ? 0.5 * dx : dx;
-      add_spring(m, id(i, j), id(i, j + 2), w / (2 * dy), SpringKind::kBending, mat.bend, mat.damping);
+      add_spring(m, id(i, j), id(i, j + 2), w / (2 * dy), SpringKind::kBending, mat.bend,
+                 mat.damping);
     }
   // Two triangles per cell along the diagonal (i,j)-(i+1,j+1), counter-clockwise about v x u.
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
-      const std::int32_t p00 = id(i, j), p10 = id(i + 1, j), p01 = id(i, j + 1), p11 = id(i + 1, j + 1);
+      const std::int32_t p00 = id(i, j), p10 = id(i + 1, j), p01 = id(i, j + 1),
+                         p11 = id(i + 1, j + 1);
       m.triangles.insert(m.triangles.end(), {p00, p01, p11, p00, p11, p10});
       m.triangle_springs.insert(m.triangle_springs.end(),
                                 {vertical[p00], horizontal[p01], diagonal[p00], diagonal[p00],
@@ -219,8 +228,9 @@ Model build_model(const Settings& s) {
   m.pinned.erase(std::unique(m.pinned.begin(), m.pinned.end()), m.pinned.end());
   for (std::size_t i = 0; i < s.motions.size(); ++i) {
     const MotionSettings& ms = s.motions[i];
-    m.motions.push_back({select_all(m, ms.select, fmt::format("{}: motion[{}].select", s.source, i)),
-                         ms.speed * ms.direction, ms.start, ms.end});
+    m.motions.push_back(
+        {select_all(m, ms.select, fmt::format("{}: motion[{}].select", s.source, i)),
+         ms.speed * ms.direction, ms.start, ms.end});
   }
   return m;
 }

@@ -10,7 +10,8 @@
 namespace drape::detail {
 
 // Resolves a selector on a cloth of `count` particles that is a nu x nv grid (nu = 0 for a
-// mesh). Returns an empty `error` and the particles, or the reason the selector is wrong.
+// mesh; count = 0 when the mesh is not loaded yet: syntax only). Returns an empty `error` and the
+// particles, or the reason the selector is wrong.
 struct Selection {
   std::vector<std::int32_t> particles;
   std::string error;

@@ -6,10 +6,10 @@
 #include "solvers/solver.h"
 #include "tearing/threshold.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace drape {
 
@@ -27,7 +27,8 @@ Simulation::Simulation(Settings settings)
   context_->dt = settings_.simulation.dt();
   context_->gravity = settings_.simulation.gravity;
   context_->drag = settings_.material.drag;
-  kinematic_.assign(model_.particle_count, 0);
+  context_->threads = settings_.simulation.threads;
+  driven_.assign(model_.particle_count, 0);
   for (std::int32_t p : model_.pinned) state_.inv_mass[p] = 0.0;
 
   // A blow-up is kinetic energy far beyond anything the scene can supply: the work gravity can
@@ -45,34 +46,38 @@ Simulation::Simulation(Settings settings)
 Simulation::~Simulation() = default;
 
 // Pinned particles hold still; a motion's particles move at its velocity for the part of
-// [t0, t0 + dt] inside its window. Both have inverse mass 0 for the step, so the solver's
-// x += dt v moves them exactly as scripted. A moving particle keeps its velocity when released.
+// [t0, t0 + dt] inside its window (motions that overlap on a particle add up). Both have
+// inverse mass 0 for the step, so the solver's x += dt v moves them exactly as scripted. A
+// moving particle that is not pinned keeps its velocity when released.
 void Simulation::stage_kinematics(double t0, double dt) {
-  for (const Model::Motion& m : model_.motions) {
-    const double overlap = std::min(t0 + dt, m.end) - std::max(t0, m.start);
-    const bool active = overlap > 0.0;
-    const Vec3 v = active ? Vec3(m.velocity * (overlap / dt)) : Vec3::Zero();
-    for (std::int32_t p : m.particles) {
-      if (active) {
-        state_.vx[p] = v.x();
-        state_.vy[p] = v.y();
-        state_.vz[p] = v.z();
-      }
-      if (active != bool(kinematic_[p])) {
-        kinematic_[p] = active;
-        state_.inv_mass[p] = active ? 0.0 : 1.0 / model_.mass[p];
+  if (!model_.motions.empty()) {
+    for (const Model::Motion& m : model_.motions)
+      for (std::int32_t p : m.particles) driven_[p] = 0;
+    for (const Model::Motion& m : model_.motions) {
+      const double overlap = std::min(t0 + dt, m.end) - std::max(t0, m.start);
+      if (overlap <= 0.0) continue;
+      const Vec3 v = m.velocity * (overlap / dt);
+      for (std::int32_t p : m.particles) {
+        if (!driven_[p]) state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
+        driven_[p] = 1;
+        state_.vx[p] += v.x();
+        state_.vy[p] += v.y();
+        state_.vz[p] += v.z();
       }
     }
+    for (const Model::Motion& m : model_.motions)
+      for (std::int32_t p : m.particles)
+        state_.inv_mass[p] = driven_[p] ? 0.0 : 1.0 / model_.mass[p];
   }
   for (std::int32_t p : model_.pinned) {
-    if (!kinematic_[p]) {
-      state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
-      state_.inv_mass[p] = 0.0;
-    }
+    if (!driven_[p]) state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
+    state_.inv_mass[p] = 0.0;
   }
 }
 
-void Simulation::stage_collide() { detail::collide_all(settings_.colliders, state_); }
+void Simulation::stage_collide() {
+  detail::collide_all(settings_.colliders, state_, context_->threads);
+}
 
 void Simulation::stage_tear() {
   if (!settings_.tearing.enabled) return;
@@ -93,7 +98,8 @@ void Simulation::advance_frame() {
   const auto begin = std::chrono::steady_clock::now();
   for (int i = 0; i < settings_.simulation.substeps; ++i) step();
   ++frame_;
-  last_frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  last_frame_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   check_blow_up();
 }
 
@@ -107,7 +113,8 @@ void Simulation::check_blow_up() const {
                             settings_.simulation.substeps, 2 * settings_.simulation.substeps));
   };
   for (std::size_t i = 0; i < model_.particle_count; ++i) {
-    if (!std::isfinite(state_.x[i] + state_.y[i] + state_.z[i] + state_.vx[i] + state_.vy[i] + state_.vz[i]))
+    if (!std::isfinite(state_.x[i] + state_.y[i] + state_.z[i] + state_.vx[i] + state_.vy[i] +
+                       state_.vz[i]))
       fail(fmt::format("particle {} has a non-finite position or velocity", i));
   }
   const FrameStats s = stats();
@@ -126,7 +133,8 @@ FrameStats Simulation::stats() const {
   const Vec3& g = settings_.simulation.gravity;
   for (std::size_t i = 0; i < model_.particle_count; ++i) {
     const double m = model_.mass[i];
-    const double v2 = state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i] + state_.vz[i] * state_.vz[i];
+    const double v2 =
+        state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i] + state_.vz[i] * state_.vz[i];
     f.kinetic += 0.5 * m * v2;
     f.potential -= m * (g.x() * state_.x[i] + g.y() * state_.y[i] + g.z() * state_.z[i]);
   }
@@ -134,10 +142,12 @@ FrameStats Simulation::stats() const {
   for (std::size_t e = 0; e < sp.size(); ++e) {
     if (state_.broken[e]) continue;
     const std::int32_t a = sp.a[e], b = sp.b[e];
-    const double dx = state_.x[a] - state_.x[b], dy = state_.y[a] - state_.y[b], dz = state_.z[a] - state_.z[b];
+    const double dx = state_.x[a] - state_.x[b], dy = state_.y[a] - state_.y[b],
+                 dz = state_.z[a] - state_.z[b];
     const double stretch = std::sqrt(dx * dx + dy * dy + dz * dz) - sp.rest[e];
     f.elastic += 0.5 * state_.stiffness[e] * stretch * stretch;
-    if (sp.kind[e] == SpringKind::kStructural) f.max_strain = std::max(f.max_strain, stretch / sp.rest[e]);
+    if (sp.kind[e] == SpringKind::kStructural)
+      f.max_strain = std::max(f.max_strain, stretch / sp.rest[e]);
   }
   f.total = f.kinetic + f.potential + f.elastic;
   f.broken_springs = state_.broken_count;

@@ -25,7 +25,9 @@ const SolverEntry kSolvers[] = {
 
 }  // namespace
 
-std::span<const SolverEntry> solver_registry() { return kSolvers; }
+std::span<const SolverEntry> solver_registry() {
+  return kSolvers;
+}
 
 std::unique_ptr<Solver> make_solver(std::string_view name) {
   for (const SolverEntry& e : kSolvers)

@@ -14,16 +14,28 @@
 namespace drape {
 
 // Per-step inputs and scratch, allocated once per simulation.
+//
+// Forces are computed in two passes so that no two threads ever write the same particle and
+// the sums do not depend on the thread count: each spring writes its own force (pass 1), then
+// each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
-  double dt = 0.0;                // s
-  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
-  double drag = 0.0;              // N*s/m^3, air drag per unit area
-  std::vector<double> fx, fy, fz;        // N, total force on each particle (last evaluation)
-  std::vector<double> spring_length;     // m, current length of each spring (last evaluation)
-  bool have_forces = false;              // fx.. and spring_length hold a valid evaluation
+  double dt = 0.0;                                      // s
+  Vec3 gravity{0.0, -9.81, 0.0};                        // m/s^2
+  double drag = 0.0;                                    // N*s/m^3, air drag per unit area
+  int threads = 0;                                      // OpenMP threads, 0 = the runtime's default
+  std::vector<double> fx, fy, fz;                       // N, total force on each particle
+  std::vector<double> spring_fx, spring_fy, spring_fz;  // N, each spring's force on its end a
+  std::vector<double> spring_length;                    // m, current length of each spring
+  // Springs of particle i: entries adjacency[offset[i] .. offset[i+1]), each 2*spring + (1 if
+  // the particle is end b, which receives the opposite force), in increasing spring order.
+  std::vector<std::int32_t> adjacency_offset, adjacency;
+  bool have_forces = false;  // the arrays above hold a valid evaluation
 
   void allocate(const Model& model);
 };
+
+// Loops over at least this many items run on several threads; smaller ones are not worth it.
+inline constexpr std::size_t kParallelGrain = 2048;
 
 class Solver {
  public:

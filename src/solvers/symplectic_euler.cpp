@@ -9,7 +9,10 @@ namespace drape {
 void SymplecticEuler::advance(const Model& model, State& s, StepContext& ctx) {
   compute_forces(model, s, ctx);
   const double h = ctx.dt;
-  for (std::size_t i = 0; i < model.particle_count; ++i) {
+  const std::ptrdiff_t n = std::ptrdiff_t(model.particle_count);
+#pragma omp parallel for schedule(static) \
+    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double hw = h * s.inv_mass[i];
     s.vx[i] += hw * ctx.fx[i];
     s.vy[i] += hw * ctx.fy[i];

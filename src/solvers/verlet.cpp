@@ -10,7 +10,10 @@ namespace drape {
 namespace {
 
 void kick(const Model& model, State& s, const StepContext& ctx, double h) {
-  for (std::size_t i = 0; i < model.particle_count; ++i) {
+  const std::ptrdiff_t n = std::ptrdiff_t(model.particle_count);
+#pragma omp parallel for schedule(static) \
+    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double hw = h * s.inv_mass[i];
     s.vx[i] += hw * ctx.fx[i];
     s.vy[i] += hw * ctx.fy[i];
@@ -24,7 +27,10 @@ void VelocityVerlet::advance(const Model& model, State& s, StepContext& ctx) {
   const double h = ctx.dt;
   if (!ctx.have_forces) compute_forces(model, s, ctx);
   kick(model, s, ctx, 0.5 * h);
-  for (std::size_t i = 0; i < model.particle_count; ++i) {
+  const std::ptrdiff_t n = std::ptrdiff_t(model.particle_count);
+#pragma omp parallel for schedule(static) \
+    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     s.x[i] += h * s.vx[i];
     s.y[i] += h * s.vy[i];
     s.z[i] += h * s.vz[i];

@@ -1,5 +1,6 @@
-// The report's tearing rule: a spring breaks for good when its elastic force passes max_force
-// (N) or its strain passes max_strain. A broken spring keeps its slot with k = c = 0.
+// The report's tearing rule: a spring breaks for good when its elastic tension passes max_force
+// (N) or its strain passes max_strain (compression never tears). A broken spring keeps its slot
+// with k = c = 0.
 #pragma once
 
 #include <drape/model.h>
@@ -11,7 +12,7 @@
 namespace drape::detail {
 
 // Uses the spring lengths of the last force evaluation. Returns the springs broken now.
-std::size_t tear_threshold(const TearingSettings& t, const Model& m, const std::vector<double>& length,
-                           State& s);
+std::size_t tear_threshold(const TearingSettings& t, const Model& m,
+                           const std::vector<double>& length, State& s);
 
 }  // namespace drape::detail

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the Debian packages drape needs, only those missing. Run as root on Debian 12.
+set -euo pipefail
+packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev libcli11-dev
+          libtinyobjloader-dev libfmt-dev libgtest-dev libbenchmark-dev clang-format)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "drape: installing ${missing[*]}"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "drape: these Debian packages are missing: ${missing[*]}; run as root or install them" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
