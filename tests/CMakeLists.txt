@@ -13,7 +13,11 @@ target_compile_definitions(drape_tests PRIVATE
   DRAPE_CLI="$<TARGET_FILE:drape_cli>"
   DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(drape_tests drape_cli)
-gtest_discover_tests(drape_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# ctest runs tests side by side on the cores, so each test gets one OpenMP thread (tests that
+# compare thread counts ask for threads explicitly); passive waiting avoids spinning on shared
+# cores.
+gtest_discover_tests(drape_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT
+                     "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 # Formatting is part of the suite: code that clang-format would change fails CI.
 find_program(CLANG_FORMAT clang-format)
