@@ -49,6 +49,8 @@ add_library(drape
   src/solvers/symplectic_euler.cpp
   src/solvers/explicit_euler.cpp
   src/solvers/verlet.cpp
+  src/solvers/implicit_euler.cpp
+  src/solvers/xpbd.cpp
   src/solvers/registry.cpp
   src/collision/collide.cpp
   src/collision/plane.cpp

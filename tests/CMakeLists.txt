@@ -6,6 +6,8 @@ add_executable(drape_tests
   scene_test.cpp
   model_test.cpp
   simulation_test.cpp
+  jacobian_test.cpp
+  solvers_test.cpp
   cli_test.cpp)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape GTest::gtest fmt::fmt)

@@ -52,6 +52,7 @@ struct Integration {
     ctx.allocate(model);
     ctx.dt = dt;
     ctx.gravity = gravity;
+    solver->prepare(model, ctx);
   }
   void step() { solver->advance(model, state, ctx); }
 };

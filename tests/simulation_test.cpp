@@ -20,6 +20,23 @@ Settings hanging(int n, double seconds) {
                                 {"material.drag", "1.2"}});
 }
 
+// Settings that keep each solver stable and quick on the shipped scenes: the implicit solver
+// takes large steps, XPBD small ones with one iteration.
+std::vector<Override> with_solver(const std::string& solver, std::vector<Override> more = {}) {
+  more.push_back({"simulation.solver", solver});
+  if (solver == "implicit-euler") {
+    more.push_back({"simulation.substeps", "2"});
+    more.push_back({"simulation.cg_tolerance", "1e-4"});
+  } else if (solver == "xpbd") {
+    more.push_back({"simulation.substeps", "20"});
+  }
+  return more;
+}
+
+// Explicit Euler gains energy in every undamped mode: it survives only short, gentle runs.
+const std::vector<std::string> kStableSolvers = {"symplectic-euler", "verlet", "implicit-euler",
+                                                 "xpbd"};
+
 void run_frames(Simulation& sim, int frames) {
   for (int f = 0; f < frames; ++f) sim.advance_frame();
 }
@@ -53,54 +70,67 @@ TEST(Hanging, StaticSagAgreesAcrossGridRefinement) {
 }
 
 TEST(Pins, StayExactlyPut) {
-  Simulation sim(hanging(20, 1.0));
-  const std::vector<std::int32_t> pinned = sim.model().pinned;
-  ASSERT_EQ(pinned.size(), 2u);
-  run_frames(sim, 30);
-  for (std::int32_t p : pinned) {
-    EXPECT_EQ(sim.state().x[p], sim.model().rest_x[p]);
-    EXPECT_EQ(sim.state().y[p], sim.model().rest_y[p]);
-    EXPECT_EQ(sim.state().z[p], sim.model().rest_z[p]);
+  for (const std::string& solver : kStableSolvers) {
+    std::vector<Override> sets = {{"cloth.grid", "[20, 20]"}, {"material.drag", "1.2"}};
+    if (solver != "implicit-euler" && solver != "xpbd")
+      sets.push_back({"simulation.substeps", "23"});
+    Simulation sim(load_scene("hanging", with_solver(solver, sets)));
+    const std::vector<std::int32_t> pinned = sim.model().pinned;
+    ASSERT_EQ(pinned.size(), 2u);
+    run_frames(sim, 30);
+    for (std::int32_t p : pinned) {
+      EXPECT_EQ(sim.state().x[p], sim.model().rest_x[p]) << solver;
+      EXPECT_EQ(sim.state().y[p], sim.model().rest_y[p]) << solver;
+      EXPECT_EQ(sim.state().z[p], sim.model().rest_z[p]) << solver;
+    }
   }
 }
 
 TEST(Motion, ScriptedCornerMovesExactlyAsAsked) {
-  Settings s = load_scene("corner", {{"cloth.grid", "[15, 15]"}, {"simulation.substeps", "20"}});
-  Simulation sim(s);
-  const MotionSettings& motion = s.motions[0];
-  const std::int32_t p = sim.model().motions[0].particles[0];
-  const Vec3 start(sim.model().rest_x[p], sim.model().rest_y[p], sim.model().rest_z[p]);
-  const auto at = [&] { return Vec3(sim.state().x[p], sim.state().y[p], sim.state().z[p]); };
-  // Before the motion starts the (pinned) corner has not moved at all.
-  while (sim.state().time < motion.start - 1e-9) sim.advance_frame();
-  EXPECT_EQ(at(), start);
-  // Halfway and after the end: displacement = speed * elapsed * direction.
-  while (sim.state().time < 0.5 * (motion.start + motion.end) - 1e-9) sim.advance_frame();
-  const double halfway = sim.state().time - motion.start;
-  EXPECT_LT((at() - start - motion.speed * halfway * motion.direction).norm(), 1e-9);
-  while (sim.state().time < motion.end + 0.5) sim.advance_frame();
-  const Vec3 expected = start + motion.speed * (motion.end - motion.start) * motion.direction;
-  EXPECT_LT((at() - expected).norm(), 1e-9);
+  for (const std::string& solver : kStableSolvers) {
+    std::vector<Override> sets = {{"cloth.grid", "[15, 15]"}};
+    if (solver != "implicit-euler" && solver != "xpbd")
+      sets.push_back({"simulation.substeps", "20"});
+    Settings s = load_scene("corner", with_solver(solver, sets));
+    Simulation sim(s);
+    const MotionSettings& motion = s.motions[0];
+    const std::int32_t p = sim.model().motions[0].particles[0];
+    const Vec3 start(sim.model().rest_x[p], sim.model().rest_y[p], sim.model().rest_z[p]);
+    const auto at = [&] { return Vec3(sim.state().x[p], sim.state().y[p], sim.state().z[p]); };
+    // Before the motion starts the (pinned) corner has not moved at all.
+    while (sim.state().time < motion.start - 1e-9) sim.advance_frame();
+    EXPECT_EQ(at(), start) << solver;
+    // Halfway and after the end: displacement = speed * elapsed * direction.
+    while (sim.state().time < 0.5 * (motion.start + motion.end) - 1e-9) sim.advance_frame();
+    const double halfway = sim.state().time - motion.start;
+    EXPECT_LT((at() - start - motion.speed * halfway * motion.direction).norm(), 1e-9) << solver;
+    while (sim.state().time < motion.end + 0.5) sim.advance_frame();
+    const Vec3 expected = start + motion.speed * (motion.end - motion.start) * motion.direction;
+    EXPECT_LT((at() - expected).norm(), 1e-9) << solver;
+  }
 }
 
 TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
-  Simulation sim(load_scene("drape"));
-  const int frames = sim.settings().simulation.frame_count();
-  std::size_t worst = 0, touching = 0;
-  for (int f = 0; f < frames; ++f) {
-    for (int i = 0; i < sim.settings().simulation.substeps; ++i) {
-      sim.step();
-      worst = std::max(worst, sim.count_penetrations());
+  for (const std::string& solver : kStableSolvers) {
+    Simulation sim(load_scene("drape", with_solver(solver)));
+    const int frames = sim.settings().simulation.frame_count();
+    std::size_t worst = 0, touching = 0;
+    for (int f = 0; f < frames; ++f) {
+      for (int i = 0; i < sim.settings().simulation.substeps; ++i) {
+        sim.step();
+        worst = std::max(worst, sim.count_penetrations());
+      }
     }
+    EXPECT_EQ(worst, 0u) << solver;
+    // The check is not vacuous: the cloth did come to rest on the sphere.
+    const ColliderSettings& sphere = sim.settings().colliders[0];
+    for (std::size_t i = 0; i < sim.model().particle_count; ++i) {
+      const Vec3 x(sim.state().x[i], sim.state().y[i], sim.state().z[i]);
+      if ((x - sphere.center).norm() < sphere.radius + 2 * sphere.thickness) ++touching;
+    }
+    EXPECT_GT(touching, 100u) << solver;
+    EXPECT_LT(sim.stats().kinetic, 0.01) << solver;  // and came to rest there
   }
-  EXPECT_EQ(worst, 0u);
-  // The check is not vacuous: the cloth did come to rest on the sphere.
-  const ColliderSettings& sphere = sim.settings().colliders[0];
-  for (std::size_t i = 0; i < sim.model().particle_count; ++i) {
-    const Vec3 x(sim.state().x[i], sim.state().y[i], sim.state().z[i]);
-    if ((x - sphere.center).norm() < sphere.radius + 2 * sphere.thickness) ++touching;
-  }
-  EXPECT_GT(touching, 100u);
 }
 
 TEST(Contact, FrictionHoldsOnAFlatPlaneAndFrictionlessSlides) {
@@ -228,8 +258,8 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
       // Explicit Euler gains energy in every undamped mode and blows up once the sheet hits the
       // sphere (frame ~16): compare it over the free fall only.
       const int frames = solver == "explicit-euler" ? 12 : 30;
-      Simulation sim(load_scene("drape", {{"simulation.solver", solver},
-                                          {"simulation.threads", std::to_string(threads)}}));
+      Simulation sim(load_scene(
+          "drape", with_solver(solver, {{"simulation.threads", std::to_string(threads)}})));
       for (int f = 0; f < frames; ++f) sim.advance_frame();
       const State& s = sim.state();
       for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz})

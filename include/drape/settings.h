@@ -19,6 +19,9 @@ struct SimulationSettings {
   std::string solver = "symplectic-euler";
   Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
   int threads = 0;  // worker threads, 0 = all cores; results are the same bits for any count
+  double cg_tolerance = 1e-6;   // implicit-euler: CG stops at this relative residual
+  int cg_max_iterations = 500;  // implicit-euler: CG iteration cap per step
+  int iterations = 1;           // xpbd: constraint iterations per step
 
   double dt() const { return 1.0 / (double(fps) * double(substeps)); }
   int frame_count() const;  // frames in `duration` (rounded to nearest)

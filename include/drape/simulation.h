@@ -21,8 +21,10 @@ struct FrameStats {
   double total = 0.0;       // J
   double max_strain = 0.0;  // max (L - l)/l over unbroken structural springs
   std::size_t broken_springs = 0;
-  std::size_t penetrations = 0;  // free particles inside a collider's surface
-  double step_ms = 0.0;          // wall time of the frame's steps
+  std::size_t penetrations = 0;     // free particles inside a collider's surface
+  long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
+  double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
+  double step_ms = 0.0;             // wall time of the frame's steps
 };
 
 // The names `simulation.solver` accepts, in the order `drape info` lists them.
@@ -46,7 +48,8 @@ class Simulation {
 
   FrameStats stats() const;  // of the current state (step_ms of the last frame)
   // Total force (N) that pins and scripted particles exert on the rest of the cloth, from the
-  // last step's force evaluation. At rest it balances the weight.
+  // last step's force evaluation (made now if the solver kept none). At rest it balances the
+  // weight.
   Vec3 pin_reaction() const;
   // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
   std::size_t count_penetrations() const;

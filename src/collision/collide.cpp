@@ -28,6 +28,16 @@ std::size_t count_one(const ColliderSettings& c, const State& s) {
 
 }  // namespace
 
+ContactQuery collider_query(const ColliderSettings& c, double x, double y, double z) {
+  switch (c.type) {
+    case ColliderType::kPlane:
+      return plane_query(c, x, y, z);
+    case ColliderType::kSphere:
+      return sphere_query(c, x, y, z);
+  }
+  return {1e300, 0.0, 1.0, 0.0};
+}
+
 void collide_all(const std::vector<ColliderSettings>& colliders, State& s, int threads) {
   // Where two colliders meet (a sphere resting on the ground) pushing out of one can push into
   // the other; a second pass settles such particles. Each pass is a projection, so it converges.

@@ -36,6 +36,16 @@ inline void respond(State& s, std::size_t i, double phi, double nx, double ny, d
   s.vz[i] = keep * tz + vn_new * nz;
 }
 
+// Signed distance to a collider's offset surface (thickness included: phi < 0 is inside it)
+// and the outward normal there, for solvers that turn contacts into constraints.
+struct ContactQuery {
+  double phi;
+  double nx, ny, nz;
+};
+ContactQuery plane_query(const ColliderSettings& c, double x, double y, double z);
+ContactQuery sphere_query(const ColliderSettings& c, double x, double y, double z);
+ContactQuery collider_query(const ColliderSettings& c, double x, double y, double z);
+
 // Each particle is handled on its own, so the passes run on `threads` OpenMP threads.
 void collide_plane(const ColliderSettings& c, State& s, int threads);
 void collide_sphere(const ColliderSettings& c, State& s, int threads);

@@ -3,6 +3,12 @@
 
 namespace drape::detail {
 
+ContactQuery plane_query(const ColliderSettings& c, double x, double y, double z) {
+  const double phi = (x - c.point.x()) * c.normal.x() + (y - c.point.y()) * c.normal.y() +
+                     (z - c.point.z()) * c.normal.z() - c.thickness;
+  return {phi, c.normal.x(), c.normal.y(), c.normal.z()};
+}
+
 void collide_plane(const ColliderSettings& c, State& s, int threads) {
   const double nx = c.normal.x(), ny = c.normal.y(), nz = c.normal.z();
   const double offset = c.point.dot(c.normal) + c.thickness;

@@ -3,6 +3,13 @@
 
 namespace drape::detail {
 
+ContactQuery sphere_query(const ColliderSettings& c, double x, double y, double z) {
+  const double dx = x - c.center.x(), dy = y - c.center.y(), dz = z - c.center.z();
+  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (d < 1e-12) return {-(c.radius + c.thickness), 0.0, 1.0, 0.0};
+  return {d - c.radius - c.thickness, dx / d, dy / d, dz / d};
+}
+
 void collide_sphere(const ColliderSettings& c, State& s, int threads) {
   const double reach = c.radius + c.thickness;
   const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());

@@ -99,9 +99,9 @@ StatsWriter::~StatsWriter() {
 }
 
 void StatsWriter::write(const FrameStats& s) {
-  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{:.3f}\n", s.frame, s.time,
-             s.kinetic, s.potential, s.elastic, s.total, s.max_strain, s.broken_springs,
-             s.penetrations, s.step_ms);
+  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{:.3g},{:.3f}\n",
+             s.frame, s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain,
+             s.broken_springs, s.penetrations, s.solver_iterations, s.solver_residual, s.step_ms);
   if (std::fflush(file_) != 0)
     throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
 }

@@ -28,6 +28,12 @@ Simulation::Simulation(Settings settings)
   context_->gravity = settings_.simulation.gravity;
   context_->drag = settings_.material.drag;
   context_->threads = settings_.simulation.threads;
+  context_->colliders = &settings_.colliders;
+  context_->cg_tolerance = settings_.simulation.cg_tolerance;
+  context_->cg_max_iterations = settings_.simulation.cg_max_iterations;
+  context_->iterations = settings_.simulation.iterations;
+  context_->need_spring_lengths = settings_.tearing.enabled;
+  solver_->prepare(model_, *context_);
   driven_.assign(model_.particle_count, 0);
   for (std::int32_t p : model_.pinned) state_.inv_mass[p] = 0.0;
 
@@ -96,6 +102,7 @@ void Simulation::step() {
 
 void Simulation::advance_frame() {
   const auto begin = std::chrono::steady_clock::now();
+  context_->solver_iterations = 0;
   for (int i = 0; i < settings_.simulation.substeps; ++i) step();
   ++frame_;
   last_frame_ms_ =
@@ -153,6 +160,8 @@ FrameStats Simulation::stats() const {
   f.broken_springs = state_.broken_count;
   f.penetrations = count_penetrations();
   f.step_ms = last_frame_ms_;
+  f.solver_iterations = context_->solver_iterations;
+  f.solver_residual = context_->solver_residual;
   return f;
 }
 
@@ -164,7 +173,7 @@ Vec3 Simulation::pin_reaction() const {
   // A held particle's total force (springs, gravity, drag) is what the holder must cancel:
   // the reaction on the cloth is its opposite.
   Vec3 r = Vec3::Zero();
-  if (!context_->have_forces) return r;
+  if (!context_->have_forces) compute_forces(model_, state_, *context_);
   for (std::size_t i = 0; i < model_.particle_count; ++i)
     if (state_.inv_mass[i] == 0.0) r -= Vec3(context_->fx[i], context_->fy[i], context_->fz[i]);
   return r;

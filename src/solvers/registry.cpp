@@ -2,9 +2,11 @@
 #include <drape/simulation.h>
 
 #include "solvers/explicit_euler.h"
+#include "solvers/implicit_euler.h"
 #include "solvers/solver.h"
 #include "solvers/symplectic_euler.h"
 #include "solvers/verlet.h"
+#include "solvers/xpbd.h"
 
 #include <fmt/format.h>
 
@@ -21,6 +23,9 @@ const SolverEntry kSolvers[] = {
     {"symplectic-euler", "semi-implicit Euler, the report's (default)", make<SymplecticEuler>},
     {"explicit-euler", "forward Euler, first order, gains energy", make<ExplicitEuler>},
     {"verlet", "velocity Verlet, second order", make<VelocityVerlet>},
+    {"implicit-euler", "backward Euler with filtered PCG (Baraff-Witkin), large steps",
+     make<ImplicitEuler>},
+    {"xpbd", "extended position-based dynamics, coloured constraints, small steps", make<Xpbd>},
 };
 
 }  // namespace

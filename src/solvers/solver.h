@@ -4,6 +4,7 @@
 #pragma once
 
 #include <drape/model.h>
+#include <drape/settings.h>
 #include <drape/state.h>
 
 #include <memory>
@@ -19,11 +20,19 @@ namespace drape {
 // the sums do not depend on the thread count: each spring writes its own force (pass 1), then
 // each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
-  double dt = 0.0;                                      // s
-  Vec3 gravity{0.0, -9.81, 0.0};                        // m/s^2
-  double drag = 0.0;                                    // N*s/m^3, air drag per unit area
-  int threads = 0;                                      // OpenMP threads, 0 = the runtime's default
-  std::vector<double> fx, fy, fz;                       // N, total force on each particle
+  double dt = 0.0;                // s
+  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
+  double drag = 0.0;              // N*s/m^3, air drag per unit area
+  int threads = 0;                // OpenMP threads, 0 = the runtime's default
+  const std::vector<ColliderSettings>* colliders = nullptr;  // for solvers that constrain contacts
+  double cg_tolerance = 1e-6;        // implicit Euler: relative residual at which CG stops
+  int cg_max_iterations = 500;       // implicit Euler: CG iteration cap per step
+  int iterations = 1;                // xpbd: constraint iterations per step
+  bool need_spring_lengths = false;  // tearing is on: every step must leave spring_length valid
+  // Reported by the solver, accumulated over a frame by the simulation (0 for explicit ones).
+  long long solver_iterations = 0;  // CG iterations (implicit) or constraint sweeps (xpbd)
+  double solver_residual = 0.0;     // relative residual of the last linear solve
+  std::vector<double> fx, fy, fz;   // N, total force on each particle
   std::vector<double> spring_fx, spring_fy, spring_fz;  // N, each spring's force on its end a
   std::vector<double> spring_length;                    // m, current length of each spring
   // Springs of particle i: entries adjacency[offset[i] .. offset[i+1]), each 2*spring + (1 if
@@ -40,6 +49,11 @@ inline constexpr std::size_t kParallelGrain = 2048;
 class Solver {
  public:
   virtual ~Solver() = default;
+  // Called once, after ctx.allocate(model): bake solver-specific tables and scratch.
+  virtual void prepare(const Model& model, StepContext& ctx) {
+    (void)model;
+    (void)ctx;
+  }
   virtual void advance(const Model& model, State& state, StepContext& ctx) = 0;
 };
 

@@ -1,0 +1,36 @@
+#pragma once
+#include "solvers/solver.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace drape {
+
+// Baraff-Witkin backward Euler with a matrix-free filtered PCG; see implicit_euler.cpp.
+class ImplicitEuler final : public Solver {
+ public:
+  void prepare(const Model& model, StepContext& ctx) override;
+  void advance(const Model& model, State& state, StepContext& ctx) override;
+
+ private:
+  void assemble(const Model& m, const State& s, StepContext& ctx);
+  void classify(const Model& m, const State& s, const StepContext& ctx);
+  void filter(std::vector<Vec3>& v) const;
+  void multiply(const Model& m, const StepContext& ctx, const std::vector<Vec3>& p,
+                std::vector<Vec3>& out);
+  void gather(const StepContext& ctx, const std::vector<Vec3>& p, std::vector<Vec3>& out,
+              std::ptrdiff_t np) const;
+
+  // Per spring: the symmetric block H_e = h^2 K_e + h C_e (6 entries), and its product scratch.
+  std::vector<double> hxx_, hxy_, hxz_, hyy_, hyz_, hzz_;
+  std::vector<Vec3> spring_out_;
+  // Per particle: mass + h drag area, right-hand side, CG vectors, Jacobi preconditioner.
+  std::vector<double> diag_;
+  std::vector<Vec3> b_, dv_, r_, c_, q_, s_, precond_;
+  std::vector<std::uint8_t> type_;  // free, fixed, or contact with normal_ (filter S)
+  std::vector<Vec3> normal_;
+  std::vector<double> contact_friction_;
+  std::vector<double> partial_;  // dot-product chunks
+};
+
+}  // namespace drape

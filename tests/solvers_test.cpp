@@ -1,0 +1,110 @@
+// Large-step solvers against closed forms: backward Euler's damping, a hanging chain's
+// elongation, stiff sheets at 60 Hz.
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+#include <cmath>
+
+namespace drape::test {
+namespace {
+
+// Backward Euler on x'' = -w^2 x multiplies the energy (1/2)(v^2 + w^2 x^2) by exactly
+// 1 / (1 + w^2 h^2) per step (its amplification matrix is (I - h J)^-1 with J skew in the
+// energy norm), so the amplitude falls by (1 + w^2 h^2)^(-n/2) after n steps.
+TEST(ImplicitEuler, UndampedOscillatorDecaysByTheClosedFormFactor) {
+  const double m = 0.1, k = 10.0, h = 0.01, amplitude = 0.01;  // w h = 0.1
+  Model model = particles_model({Vec3(0, 0, 0), Vec3(1.0 + amplitude, 0, 0)}, m);
+  add_test_spring(model, 0, 1, 1.0, k);
+  Integration it(std::move(model), "implicit-euler", h, Vec3::Zero());
+  it.ctx.cg_tolerance = 1e-14;
+  it.state.inv_mass[0] = 0.0;
+  auto energy = [&] {
+    const double x = it.state.x[1] - 1.0;
+    return 0.5 * m * it.state.vx[1] * it.state.vx[1] + 0.5 * k * x * x;
+  };
+  const double e0 = energy();
+  const int n = 200;
+  for (int i = 0; i < n; ++i) it.step();
+  const double factor = std::pow(1.0 + (k / m) * h * h, -n);
+  EXPECT_NEAR(energy() / e0, factor, 1e-9 * factor);
+  EXPECT_NEAR(std::sqrt(energy() / e0), std::pow(1.0 + (k / m) * h * h, -0.5 * n), 1e-9);
+  EXPECT_LT(factor, 0.2);  // the damping is strong enough to be a real check
+}
+
+// 20 masses of 0.01 kg below a fixed point, springs of 0.05 m and 100 N/m: spring j from the
+// bottom carries j masses, so the chain lengthens by m g N (N + 1) / (2 k) in all. Damping
+// c = 2 N*s/m gives the slowest mode a damping ratio c w1 / 2k = 0.08, so it settles in 20 s.
+constexpr int kLinks = 20;
+constexpr double kLinkMass = 0.01, kLinkRest = 0.05, kLinkK = 100.0, kG = 9.81;
+
+double chain_elongation(const std::string& solver, double dt, int steps) {
+  std::vector<Vec3> points;
+  for (int i = 0; i <= kLinks; ++i) points.emplace_back(0.0, -kLinkRest * i, 0.0);
+  Model model = particles_model(points, kLinkMass);
+  for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, kLinkK, 2.0);
+  Integration it(std::move(model), solver, dt, Vec3(0, -kG, 0));
+  it.state.inv_mass[0] = 0.0;
+  for (int i = 0; i < steps; ++i) it.step();
+  double speed = 0.0;
+  for (double v : it.state.vy) speed = std::max(speed, std::abs(v));
+  EXPECT_LT(speed, 1e-4) << solver << ": not at rest";
+  return -it.state.y[kLinks] - kLinkRest * kLinks;
+}
+
+TEST(Chain, ImplicitEulerElongationWithinOnePercent) {
+  const double expected = kLinkMass * kG * kLinks * (kLinks + 1) / (2.0 * kLinkK);
+  EXPECT_NEAR(chain_elongation("implicit-euler", 1.0 / 60.0, 60 * 20), expected, 0.01 * expected);
+}
+
+TEST(Chain, XpbdElongationWithinTwoPercentAtDefaultSettings) {
+  const SimulationSettings defaults;  // 60 fps x 80 substeps, 1 iteration
+  const double expected = kLinkMass * kG * kLinks * (kLinks + 1) / (2.0 * kLinkK);
+  const double got = chain_elongation("xpbd", defaults.dt(), defaults.fps * defaults.substeps * 20);
+  EXPECT_NEAR(got, expected, 0.02 * expected);
+}
+
+// A stiff sheet (5000 N/m, 0.2 kg/m^2, 70 x 70) held along its top edge, at 60 frames per
+// second for 5 s.
+Settings stiff_sheet(const std::string& solver, int substeps, int iterations = 1) {
+  return load_scene("hanging", {{"material.stretch", "5000"},
+                                {"pin.0.select", "edge:top"},
+                                {"cloth.v_axis", "[0, -1, 0]"},
+                                {"material.drag", "0.3"},
+                                {"simulation.solver", solver},
+                                {"simulation.substeps", std::to_string(substeps)},
+                                {"simulation.iterations", std::to_string(iterations)},
+                                {"simulation.cg_tolerance", "1e-4"}});
+}
+
+void expect_stable_and_taut(const Settings& s) {
+  Simulation sim(s);
+  ASSERT_EQ(sim.model().particle_count, 4900u);
+  for (int f = 0; f < s.simulation.frame_count(); ++f) sim.advance_frame();  // throws on blow-up
+  EXPECT_LT(sim.stats().max_strain, 0.02) << s.simulation.solver;
+  EXPECT_LT(sim.stats().kinetic, 1e-6) << s.simulation.solver;
+}
+
+TEST(StiffSheet, ImplicitEulerOneStepPerFrame) {
+  expect_stable_and_taut(stiff_sheet("implicit-euler", 1));
+}
+
+TEST(StiffSheet, XpbdTwentySubsteps) {
+  // One iteration per substep leaves each spring stretched by an extra F h^2 (w_a + w_b)
+  // (3.7 % at the top row here); four bring it under 2 % (1.3 %).
+  expect_stable_and_taut(stiff_sheet("xpbd", 20, 4));
+}
+
+TEST(StiffSheet, SymplecticEulerAtATenthOfTheFrameIsCaughtBlowingUp) {
+  Simulation sim(stiff_sheet("symplectic-euler", 10));
+  try {
+    for (int f = 0; f < 300; ++f) sim.advance_frame();
+    FAIL() << "symplectic Euler survived dt = 1/600 on a 5000 N/m sheet";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kBlowUp);
+    EXPECT_NE(std::string(e.what()).find("blew up at frame"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("simulation.substeps=20"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace drape::test
