@@ -180,11 +180,104 @@ struct BenchOptions {
   int frames = 30;
   int repeats = 3;
   int threads = 0;
+  bool compare = false;
 };
+
+// One timed run of `frames` frames; returns the final state, ms/frame and its stats.
+struct TimedRun {
+  State state;
+  FrameStats stats;
+  double ms_per_frame = 0.0;
+  bool blew_up = false;
+};
+
+TimedRun timed_run(const Settings& s, int frames) {
+  TimedRun r;
+  Simulation sim(s);
+  const auto begin = std::chrono::steady_clock::now();
+  try {
+    for (int f = 0; f < frames; ++f) sim.advance_frame();
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::kBlowUp) throw;
+    r.blew_up = true;
+  }
+  r.ms_per_frame =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count() /
+      frames;
+  r.state = sim.state();
+  r.stats = sim.stats();
+  return r;
+}
+
+// Every solver on the same scene to t = 1 s, against symplectic Euler at a quarter of its step.
+int bench_compare(const BenchOptions& o) {
+  const Settings base = load_scene(o.scene);
+  if (!base.cloth.is_grid()) throw Error(ErrorKind::kInput, "--compare needs a grid scene");
+  const int scaled =
+      std::max(1, int(std::ceil(base.simulation.substeps * double(o.grid - 1) /
+                                double(std::max(base.cloth.nu, base.cloth.nv) - 1))));
+  const int frames = base.simulation.fps;  // one second
+  auto settings = [&](const std::string& solver, int substeps, int iterations, double tol) {
+    std::vector<Override> sets = {{"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)},
+                                  {"simulation.solver", solver},
+                                  {"simulation.substeps", std::to_string(substeps)},
+                                  {"simulation.iterations", std::to_string(iterations)},
+                                  {"simulation.cg_tolerance", fmt::format("{}", tol)}};
+    if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});
+    return load_scene(o.scene, sets);
+  };
+  struct Case {
+    std::string solver;
+    int substeps, iterations;
+    double tol;
+  };
+  const std::vector<Case> cases = {{"symplectic-euler", scaled, 1, 1e-6},
+                                   {"verlet", scaled, 1, 1e-6},
+                                   {"explicit-euler", scaled, 1, 1e-6},
+                                   {"implicit-euler", 1, 1, 1e-4},
+                                   {"implicit-euler", 4, 1, 1e-4},
+                                   {"xpbd", 20, 1, 1e-6},
+                                   {"xpbd", 20, 4, 1e-6}};
+  const TimedRun reference = timed_run(settings("symplectic-euler", 4 * scaled, 1, 1e-6), frames);
+  fmt::print(
+      "scene {} {}x{}, t = 1 s; reference: symplectic-euler, {} substeps/frame (dt = {:.3g} s)\n",
+      base.name, o.grid, o.grid, 4 * scaled, 1.0 / (base.simulation.fps * 4.0 * scaled));
+  fmt::print(
+      "| solver | dt (s) | substeps | iterations | ms/frame | max strain | RMS error (mm) | max "
+      "error (mm) |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases) {
+    const Settings s = settings(c.solver, c.substeps, c.iterations, c.tol);
+    const TimedRun r = timed_run(s, frames);
+    if (r.blew_up) {
+      fmt::print("| {} | {:.3g} | {} | {} | – | blew up | – | – |\n", c.solver, s.simulation.dt(),
+                 c.substeps, c.iterations);
+      continue;
+    }
+    double sum = 0.0, worst = 0.0;
+    const std::size_t n = r.state.x.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d =
+          Vec3(r.state.x[i] - reference.state.x[i], r.state.y[i] - reference.state.y[i],
+               r.state.z[i] - reference.state.z[i])
+              .norm();
+      sum += d * d;
+      worst = std::max(worst, d);
+    }
+    const std::string its = c.solver == "implicit-euler"
+                                ? fmt::format("CG {}/step", r.stats.solver_iterations / c.substeps)
+                                : std::to_string(c.iterations);
+    fmt::print("| {} | {:.3g} | {} | {} | {:.1f} | {:.4f} | {:.2f} | {:.1f} |\n", c.solver,
+               s.simulation.dt(), c.substeps, its, r.ms_per_frame, r.stats.max_strain,
+               1e3 * std::sqrt(sum / double(n)), 1e3 * worst);
+  }
+  return 0;
+}
 
 // Times the step loop (no output). Substeps grow with the grid so that the explicit integrators
 // stay stable: their limit dt ~ sqrt(m/k) shrinks like the spacing when k is kept per width.
 int bench(const BenchOptions& o) {
+  if (o.compare) return bench_compare(o);
   Settings base = load_scene(o.scene);
   std::vector<Override> sets;
   if (base.cloth.is_grid()) {
@@ -262,6 +355,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bench_cmd->add_option("--threads", bench_opts.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 256));
+  bench_cmd->add_flag(
+      "--compare", bench_opts.compare,
+      "run every solver to t = 1 s against a small-step reference and print a table");
   bench_cmd->add_option("--repeats", bench_opts.repeats, "repeats (the median is printed)")
       ->check(CLI::PositiveNumber);
 

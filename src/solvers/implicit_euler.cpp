@@ -8,9 +8,9 @@
 // fixed order, as the force passes do, so the result does not depend on the thread count.
 //
 // Constraints enter through the filtered PCG of Baraff & Witkin (section 5.3): held particles
-// (pins, scripted motion: inverse mass 0) get dv = 0 in all three directions; a particle touching
-// a collider and pushed or moving into it gets its normal velocity set to zero and stays free in
-// the tangent plane. Friction then uses the constraint's impulse (Coulomb cap as in collider.h).
+// (pins, scripted motion: inverse mass 0) get dv = 0 in all three directions; a particle that
+// would reach a collider within the step gets its normal velocity prescribed (see classify) and
+// stays free in the tangent plane, where Coulomb friction acts inside the solve (add_friction).
 #include "solvers/implicit_euler.h"
 
 #include "collision/collider.h"
@@ -85,6 +85,7 @@ void ImplicitEuler::gather(const StepContext& ctx, const std::vector<Vec3>& p,
     num_threads(ctx.threads) if (std::size_t(np) > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < np; ++i) {
     Vec3 sum = diag_[i] * p[i];
+    if (friction_[i] > 0.0) sum += friction_[i] * (p[i] - normal_[i].dot(p[i]) * normal_[i]);
     for (std::int32_t k = ctx.adjacency_offset[i]; k < ctx.adjacency_offset[i + 1]; ++k) {
       const std::int32_t entry = ctx.adjacency[k];
       if (entry & 1)
@@ -129,23 +130,36 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
   }
 }
 
-// Which particles are held, and which touch a collider and are pushed or moving into it.
+// Which particles are held, and which touch a collider (within 1 um of its offset surface,
+// where the collision stage leaves them) and would move into it: their normal velocity is
+// prescribed, to -phi / h (reaching the surface this step) or 0. Particles further out that
+// penetrate during the step are projected out by the collision stage, as for the explicit
+// solvers. (Speculative constraints on every particle predicted to arrive within the step
+// were tried: on a sphere they fed energy into the sheet at impact and blew it up.)
 void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& ctx) {
-  constexpr double kTouching = 1e-6;  // m beyond the offset surface still counts as contact
+  const double h = ctx.dt;
+  constexpr double kTouching = 1e-6;  // m: contacts are particles this close to the surface
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     type_[i] = s.inv_mass[i] == 0.0 ? kFixed : kFree;
     if (type_[i] == kFixed || !ctx.colliders) continue;
+    const Vec3 v(s.vx[i], s.vy[i], s.vz[i]), f(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
     for (std::size_t c = 0; c < ctx.colliders->size(); ++c) {
-      const detail::ContactQuery q =
-          detail::collider_query((*ctx.colliders)[c], s.x[i], s.y[i], s.z[i]);
+      const ColliderSettings& collider = (*ctx.colliders)[c];
+      const detail::ContactQuery q = detail::collider_query(collider, s.x[i], s.y[i], s.z[i]);
       if (q.phi > kTouching) continue;
       const Vec3 n(q.nx, q.ny, q.nz);
-      const double vn = n.dot(Vec3(s.vx[i], s.vy[i], s.vz[i]));
-      const double fn = n.dot(Vec3(ctx.fx[i], ctx.fy[i], ctx.fz[i]));
-      if (vn > 0.0 || (vn == 0.0 && fn >= 0.0)) continue;  // leaving: no constraint
+      // The normal velocity that reaches the surface in one step; a particle already inside
+      // is held (0) and projected out by the collision stage, never launched out at -phi / h.
+      const double target = q.phi > 0.0 ? -q.phi / h : 0.0;
+      const double predicted = n.dot(v) + h * n.dot(f) / m.mass[i];
+      if (predicted >= target) continue;  // stays out (or leaves) on its own
       type_[i] = kContact;
       normal_[i] = n;
-      contact_friction_[i] = (*ctx.colliders)[c].friction;
+      target_[i] = target;
+      // Friction (see advance) needs the normal impulse: last step's if the particle was in
+      // contact, else what stopping its predicted approach takes.
+      impulse_[i] = std::max(impulse_[i], m.mass[i] * (target - predicted));
+      contact_friction_[i] = collider.friction;
       break;  // one contact constraint per particle; collide_all resolves the rest
     }
   }
@@ -153,17 +167,20 @@ void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& 
 
 void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   const std::size_t n = m.particle_count;
-  if (contact_friction_.size() != n) contact_friction_.assign(n, 0.0);
+  if (contact_friction_.size() != n) {
+    for (auto* v : {&contact_friction_, &target_, &impulse_, &friction_}) v->assign(n, 0.0);
+  }
   compute_forces(m, s, ctx);
   assemble(m, s, ctx);
   classify(m, s, ctx);
 
-  // dv starts at the constraint values z: the normal velocity of a contact goes to 0.
+  add_friction(m, s);
+  // dv starts at the constraint values z: a contact's normal velocity becomes its target.
   for (std::size_t i = 0; i < n; ++i) {
     dv_[i].setZero();
     if (type_[i] == kContact) {
       const Vec3 v(s.vx[i], s.vy[i], s.vz[i]);
-      dv_[i] = -normal_[i].dot(v) * normal_[i];
+      dv_[i] = (target_[i] - normal_[i].dot(v)) * normal_[i];
     }
   }
   // Filtered PCG (Baraff & Witkin 1998, fig. 2).
@@ -203,22 +220,39 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   ctx.solver_iterations += it;
   ctx.solver_residual = delta0 > 0.0 ? std::sqrt(std::max(0.0, delta) / delta0) : 0.0;
 
-  // The contact impulse along n is what the constraint removed: (A dv - b) . n, in kg m/s.
+  // The contact impulse along n is what the constraint supplied: (A dv - b) . n, in kg m/s;
+  // the next step's friction uses it.
   multiply(m, ctx, dv_, q_);
   const double h = ctx.dt;
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) + dv_[i];
-    if (type_[i] == kContact) {
-      const double impulse = (q_[i] - b_[i]).dot(normal_[i]);
-      const Vec3 vt = v - normal_[i].dot(v) * normal_[i];
-      const double speed = vt.norm(), dvn = impulse / m.mass[i];
-      if (impulse > 0.0 && speed > 0.0)
-        v -= std::min(1.0, contact_friction_[i] * dvn / speed) * vt;  // Bridson et al. 2002
-    }
+    impulse_[i] = type_[i] == kContact ? std::max(0.0, (q_[i] - b_[i]).dot(normal_[i])) : 0.0;
+    const Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) + dv_[i];
     s.vx[i] = v.x(), s.vy[i] = v.y(), s.vz[i] = v.z();
     s.x[i] += h * v.x();
     s.y[i] += h * v.y();
     s.z[i] += h * v.z();
+  }
+}
+
+// Coulomb friction inside the solve, so that the cloth around a contact sees it. The friction
+// force -mu J/h t (t the sliding direction, J the normal impulse) is linearised about the
+// sliding velocity v_t as a tangential damping c = mu J / (h |v_t|): backward Euler then adds
+// h c = mu J / |v_t| to the contact's block in the tangent plane and -h c v_t to b. A slow
+// particle gets a large c and sticks (static friction); a fast one is slowed by at most mu J.
+// (Applying friction after the solve instead, as the explicit solvers do, stalls contact
+// particles that the solve assumed free and stretched the cloth around them by 30 % and more.)
+void ImplicitEuler::add_friction(const Model& m, const State& s) {
+  constexpr double kSlowest = 1e-4;  // m/s: below this a particle counts as sticking
+  for (std::size_t i = 0; i < m.particle_count; ++i) {
+    friction_[i] = 0.0;
+    if (type_[i] != kContact || contact_friction_[i] <= 0.0 || impulse_[i] <= 0.0) continue;
+    const Vec3 v(s.vx[i], s.vy[i], s.vz[i]);
+    const Vec3 vt = v - normal_[i].dot(v) * normal_[i];
+    const double hc = std::min(contact_friction_[i] * impulse_[i] / std::max(vt.norm(), kSlowest),
+                               1e3 * m.mass[i]);  // kg, capped so CG stays well conditioned
+    friction_[i] = hc;
+    b_[i] -= hc * vt;
+    precond_[i] = (precond_[i].cwiseInverse() + Vec3::Constant(hc)).cwiseInverse();
   }
 }
 

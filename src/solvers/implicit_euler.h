@@ -15,6 +15,7 @@ class ImplicitEuler final : public Solver {
  private:
   void assemble(const Model& m, const State& s, StepContext& ctx);
   void classify(const Model& m, const State& s, const StepContext& ctx);
+  void add_friction(const Model& m, const State& s);
   void filter(std::vector<Vec3>& v) const;
   void multiply(const Model& m, const StepContext& ctx, const std::vector<Vec3>& p,
                 std::vector<Vec3>& out);
@@ -30,7 +31,10 @@ class ImplicitEuler final : public Solver {
   std::vector<std::uint8_t> type_;  // free, fixed, or contact with normal_ (filter S)
   std::vector<Vec3> normal_;
   std::vector<double> contact_friction_;
-  std::vector<double> partial_;  // dot-product chunks
+  std::vector<double> target_;    // m/s, prescribed normal velocity of a contact
+  std::vector<double> impulse_;   // kg m/s, normal impulse of the contact (last step's)
+  std::vector<double> friction_;  // kg, h c of the linearised friction in the tangent plane
+  std::vector<double> partial_;   // dot-product chunks
 };
 
 }  // namespace drape
