@@ -108,3 +108,54 @@ TEST(StiffSheet, SymplecticEulerAtATenthOfTheFrameIsCaughtBlowingUp) {
 
 }  // namespace
 }  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+TEST(Xpbd, ZeroComplianceChainIsInextensible) {
+  // stretch = inf in a scene gives alpha = 1/k = 0: the chain keeps its length (up to the
+  // h^2 g of one step's drift per link), where k = 100 N/m stretched it 0.206 m.
+  std::vector<Vec3> points;
+  for (int i = 0; i <= kLinks; ++i) points.emplace_back(0.0, -kLinkRest * i, 0.0);
+  Model model = particles_model(points, kLinkMass);
+  for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, INFINITY, 2.0);
+  const double h = SimulationSettings().dt();
+  Integration it(std::move(model), "xpbd", h, Vec3(0, -kG, 0));
+  it.ctx.iterations = 4;
+  it.state.inv_mass[0] = 0.0;
+  for (int i = 0; i < 4800 * 3; ++i) it.step();
+  EXPECT_LT(-it.state.y[kLinks] - kLinkRest * kLinks, 1e-3);
+  EXPECT_GT(-it.state.y[kLinks] - kLinkRest * kLinks, -1e-9);
+}
+
+TEST(Xpbd, InfiniteStiffnessNeedsXpbdAndReportsConstraintForces) {
+  try {
+    (void)load_scene("hanging", {{"material.stretch", "inf"}});
+    FAIL() << "an inextensible sheet loaded for symplectic Euler";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs simulation.solver = \"xpbd\""), std::string::npos)
+        << e.what();
+  }
+  // With xpbd, the pins' reaction (from the constraint multipliers) balances the weight at rest.
+  Simulation sim(load_scene("hanging", {{"material.stretch", "inf"},
+                                        {"simulation.solver", "xpbd"},
+                                        {"simulation.substeps", "20"},
+                                        {"simulation.iterations", "2"},
+                                        {"cloth.grid", "[15, 15]"},
+                                        {"material.drag", "1.2"}}));
+  for (int f = 0; f < 240; ++f) sim.advance_frame();
+  const double weight = sim.model().total_mass * kG;
+  EXPECT_NEAR(sim.pin_reaction().y(), weight, 0.01 * weight);
+  EXPECT_TRUE(std::isfinite(sim.stats().total));
+}
+
+TEST(Xpbd, TearsUnderItsConstraintForces) {
+  Simulation sim(load_scene(
+      "tear",
+      {{"cloth.grid", "[35, 35]"}, {"simulation.solver", "xpbd"}, {"simulation.substeps", "20"}}));
+  for (int f = 0; f < sim.settings().simulation.frame_count(); ++f) sim.advance_frame();
+  EXPECT_GT(sim.stats().broken_springs, 100u);
+}
+
+}  // namespace
+}  // namespace drape::test

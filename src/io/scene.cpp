@@ -75,9 +75,10 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
 
 void read_material_fields(TableReader& r, MaterialSettings& m) {
   r.read("density", m.density, Range::positive());
-  r.read("stretch", m.stretch, Range::non_negative());
-  r.read("shear", m.shear, Range::non_negative());
-  r.read("bend", m.bend, Range::non_negative());
+  // `inf` makes an inextensible (zero-compliance) constraint, which only xpbd can simulate.
+  r.read("stretch", m.stretch, Range::non_negative_or_inf());
+  r.read("shear", m.shear, Range::non_negative_or_inf());
+  r.read("bend", m.bend, Range::non_negative_or_inf());
   r.read("damping", m.damping, Range::non_negative());
   r.read("drag", m.drag, Range::non_negative());
 }
@@ -200,6 +201,19 @@ MotionSettings read_motion(const toml::table& t, const std::string& section, con
   return m;
 }
 
+void check_inextensible(const toml::table& root, const Settings& s) {
+  const MaterialSettings& m = s.material;
+  for (const auto& [key, value] :
+       {std::pair{"stretch", m.stretch}, {"shear", m.shear}, {"bend", m.bend}}) {
+    if (std::isfinite(value)) continue;
+    TableReader r(section_table(root, "material", s.source), "material", s.source);
+    if (s.simulation.solver != "xpbd")
+      r.fail(key, fmt::format("inf (inextensible) needs simulation.solver = \"xpbd\"; {} needs a "
+                              "finite stiffness",
+                              s.simulation.solver));
+  }
+}
+
 void read_tearing(const toml::table& t, const std::string& source, TearingSettings& tear) {
   TableReader r(t, "tearing", source);
   tear.enabled = true;  // writing a [tearing] section turns it on unless enabled = false
@@ -319,6 +333,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   if (root.contains("tearing"))
     read_tearing(section_table(root, "tearing", source), source, s.tearing);
   read_output(section_table(root, "output", source), source, s.output);
+  check_inextensible(root, s);
   return s;
 }
 

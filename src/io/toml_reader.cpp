@@ -71,6 +71,7 @@ std::string where(const toml::node& node, const std::string& fallback_source) {
 }
 
 bool Range::contains(double v) const {
+  if (infinity && v == INFINITY) return true;
   if (!std::isfinite(v)) return false;
   if (min_open ? v <= min : v < min) return false;
   if (max_open ? v >= max : v > max) return false;
@@ -79,6 +80,7 @@ bool Range::contains(double v) const {
 
 std::string Range::describe() const {
   const bool has_min = min > -1e299, has_max = max < 1e299;
+  if (infinity) return fmt::format(">= {} or inf", format_number(min));
   if (has_min && has_max)
     return fmt::format("in {}{}, {}{}", min_open ? "(" : "[", format_number(min),
                        format_number(max), max_open ? ")" : "]");

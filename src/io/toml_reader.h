@@ -23,9 +23,11 @@ std::string where(const toml::node& node, const std::string& fallback_source);
 struct Range {
   double min = -1e300, max = 1e300;
   bool min_open = false, max_open = false;  // open: the bound itself is not allowed
+  bool infinity = false;                    // +inf is also accepted
   static Range positive() { return {0.0, 1e300, true, false}; }
   static Range non_negative() { return {0.0, 1e300, false, false}; }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  static Range non_negative_or_inf() { return {0.0, 1e300, false, false, true}; }
   bool contains(double v) const;
   std::string describe() const;
 };

@@ -87,7 +87,8 @@ void Simulation::stage_collide() {
 
 void Simulation::stage_tear() {
   if (!settings_.tearing.enabled) return;
-  detail::tear_threshold(settings_.tearing, model_, context_->spring_length, state_);
+  detail::tear_threshold(settings_.tearing, model_, context_->spring_length,
+                         context_->spring_tension, state_);
 }
 
 void Simulation::step() {
@@ -152,7 +153,9 @@ FrameStats Simulation::stats() const {
     const double dx = state_.x[a] - state_.x[b], dy = state_.y[a] - state_.y[b],
                  dz = state_.z[a] - state_.z[b];
     const double stretch = std::sqrt(dx * dx + dy * dy + dz * dz) - sp.rest[e];
-    f.elastic += 0.5 * state_.stiffness[e] * stretch * stretch;
+    // An inextensible (infinitely stiff) constraint stores no elastic energy it could release.
+    if (std::isfinite(state_.stiffness[e]))
+      f.elastic += 0.5 * state_.stiffness[e] * stretch * stretch;
     if (sp.kind[e] == SpringKind::kStructural)
       f.max_strain = std::max(f.max_strain, stretch / sp.rest[e]);
   }
@@ -173,7 +176,7 @@ Vec3 Simulation::pin_reaction() const {
   // A held particle's total force (springs, gravity, drag) is what the holder must cancel:
   // the reaction on the cloth is its opposite.
   Vec3 r = Vec3::Zero();
-  if (!context_->have_forces) compute_forces(model_, state_, *context_);
+  if (!context_->have_forces) solver_->evaluate_forces(model_, state_, *context_);
   for (std::size_t i = 0; i < model_.particle_count; ++i)
     if (state_.inv_mass[i] == 0.0) r -= Vec3(context_->fx[i], context_->fy[i], context_->fz[i]);
   return r;

@@ -7,7 +7,8 @@ namespace drape {
 void StepContext::allocate(const Model& model) {
   const std::size_t n = model.particle_count, e = model.springs.size();
   for (auto* v : {&fx, &fy, &fz}) v->assign(n, 0.0);
-  for (auto* v : {&spring_fx, &spring_fy, &spring_fz, &spring_length}) v->assign(e, 0.0);
+  for (auto* v : {&spring_fx, &spring_fy, &spring_fz, &spring_length, &spring_tension})
+    v->assign(e, 0.0);
   adjacency_offset.assign(n + 1, 0);
   for (std::size_t k = 0; k < e; ++k) {
     ++adjacency_offset[std::size_t(model.springs.a[k]) + 1];
@@ -36,7 +37,8 @@ void spring_forces(const Springs& sp, const State& s, StepContext& ctx) {
   const double* __restrict x = s.x.data(), * __restrict y = s.y.data(), * __restrict z = s.z.data();
   const double* __restrict vx = s.vx.data(), * __restrict vy = s.vy.data(), * __restrict vz = s.vz.data();
   double *__restrict fx = ctx.spring_fx.data(), *__restrict fy = ctx.spring_fy.data(),
-         *__restrict fz = ctx.spring_fz.data(), *__restrict length = ctx.spring_length.data();
+         *__restrict fz = ctx.spring_fz.data(), *__restrict length = ctx.spring_length.data(),
+         *__restrict tension = ctx.spring_tension.data();
   const std::ptrdiff_t n = std::ptrdiff_t(sp.size());
 #pragma omp parallel for schedule(static) \
     num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
@@ -49,11 +51,14 @@ void spring_forces(const Springs& sp, const State& s, StepContext& ctx) {
     const double closing = (vx[i] - vx[j]) * ux + (vy[i] - vy[j]) * uy + (vz[i] - vz[j]) * uz;
     const double f = -k[e] * (len - rest[e]) - c[e] * closing;  // along u, on particle i
     length[e] = len;
+    tension[e] = k[e] * (len - rest[e]);
     fx[e] = f * ux;
     fy[e] = f * uy;
     fz[e] = f * uz;
   }
 }
+
+}  // namespace
 
 // Pass 2. Gravity m g, linear air drag -drag * area * v, and the particle's springs in order.
 void gather_forces(const Model& m, const State& s, StepContext& ctx) {
@@ -82,9 +87,9 @@ void gather_forces(const Model& m, const State& s, StepContext& ctx) {
   }
 }
 
-}  // namespace
-
 void compute_forces(const Model& model, const State& state, StepContext& ctx) {
+  // A zero-compliance (infinitely stiff) constraint has no force law: only xpbd takes those,
+  // and the scene loader refuses them for the other solvers.
   spring_forces(model.springs, state, ctx);
   gather_forces(model, state, ctx);
   ctx.have_forces = true;

@@ -28,13 +28,14 @@ struct StepContext {
   double cg_tolerance = 1e-6;        // implicit Euler: relative residual at which CG stops
   int cg_max_iterations = 500;       // implicit Euler: CG iteration cap per step
   int iterations = 1;                // xpbd: constraint iterations per step
-  bool need_spring_lengths = false;  // tearing is on: every step must leave spring_length valid
+  bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
   // Reported by the solver, accumulated over a frame by the simulation (0 for explicit ones).
   long long solver_iterations = 0;  // CG iterations (implicit) or constraint sweeps (xpbd)
   double solver_residual = 0.0;     // relative residual of the last linear solve
   std::vector<double> fx, fy, fz;   // N, total force on each particle
   std::vector<double> spring_fx, spring_fy, spring_fz;  // N, each spring's force on its end a
   std::vector<double> spring_length;                    // m, current length of each spring
+  std::vector<double> spring_tension;  // N, elastic tension of each spring (> 0 stretched)
   // Springs of particle i: entries adjacency[offset[i] .. offset[i+1]), each 2*spring + (1 if
   // the particle is end b, which receives the opposite force), in increasing spring order.
   std::vector<std::int32_t> adjacency_offset, adjacency;
@@ -46,6 +47,14 @@ struct StepContext {
 // Loops over at least this many items run on several threads; smaller ones are not worth it.
 inline constexpr std::size_t kParallelGrain = 2048;
 
+// Gravity, air drag and the springs (Hooke plus damping along the spring) at the state's
+// positions and velocities, into ctx.fx/fy/fz; also records each spring's length and tension.
+void compute_forces(const Model& model, const State& state, StepContext& ctx);
+// Gravity, drag and the spring forces already in ctx.spring_f*, summed per particle in the
+// fixed adjacency order (the second force pass, for solvers that compute spring forces
+// themselves).
+void gather_forces(const Model& model, const State& state, StepContext& ctx);
+
 class Solver {
  public:
   virtual ~Solver() = default;
@@ -55,6 +64,12 @@ class Solver {
     (void)ctx;
   }
   virtual void advance(const Model& model, State& state, StepContext& ctx) = 0;
+  // Fills ctx.f*, spring_length and spring_tension for the current state (pin reactions, when
+  // the last step left none). Force-based solvers evaluate the springs; XPBD reports its
+  // constraint forces, which also covers inextensible (zero-compliance) constraints.
+  virtual void evaluate_forces(const Model& model, const State& state, StepContext& ctx) {
+    compute_forces(model, state, ctx);
+  }
 };
 
 struct SolverEntry {
@@ -66,9 +81,5 @@ struct SolverEntry {
 // The one list of solvers; adding a solver adds a line to it (solvers/registry.cpp).
 std::span<const SolverEntry> solver_registry();
 std::unique_ptr<Solver> make_solver(std::string_view name);
-
-// Gravity, air drag and the springs (Hooke plus damping along the spring) at the state's
-// positions and velocities, into ctx.fx/fy/fz; also records each spring's length.
-void compute_forces(const Model& model, const State& state, StepContext& ctx);
 
 }  // namespace drape

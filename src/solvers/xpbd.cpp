@@ -171,12 +171,36 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
     s.vz[i] = (s.z[i] - pz_[i]) * inv_h;
   }
   for_each_colour(ctx, [&](std::int32_t e) { damp_spring(m, s, e, ctx.dt); });
-  // Tearing reads the spring lengths of a force evaluation: one at the end of the step, only
-  // when it is needed (the multipliers lambda / h^2 are the same forces at convergence).
+  // Tearing reads spring lengths and tensions: the constraint forces of this step, only when
+  // they are needed.
   if (ctx.need_spring_lengths)
-    compute_forces(m, s, ctx);
+    evaluate_forces(m, s, ctx);
   else
     ctx.have_forces = false;
+}
+
+// The constraint force of spring e on its end a is grad C_a lambda / h^2 = u lambda / h^2
+// (Macklin et al. 2016, eq. 9 and section 4), so its tension is -lambda / h^2. Unlike k (L - l)
+// this is defined for inextensible constraints too.
+void Xpbd::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
+  const double inv_h2 = 1.0 / (ctx.dt * ctx.dt);
+  const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size());
+#pragma omp parallel for schedule(static) \
+    num_threads(ctx.threads) if (std::size_t(ne) > kParallelGrain)
+  for (std::ptrdiff_t e = 0; e < ne; ++e) {
+    const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
+    const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = len > 1e-12 ? 1.0 / len : 0.0;
+    const double f = lambda_[e] * inv_h2;  // along u, on end a
+    ctx.spring_length[e] = len;
+    ctx.spring_tension[e] = -f;
+    ctx.spring_fx[e] = f * dx * inv;
+    ctx.spring_fy[e] = f * dy * inv;
+    ctx.spring_fz[e] = f * dz * inv;
+  }
+  gather_forces(m, s, ctx);
+  ctx.have_forces = true;
 }
 
 }  // namespace drape

@@ -11,6 +11,7 @@ class Xpbd final : public Solver {
  public:
   void prepare(const Model& model, StepContext& ctx) override;
   void advance(const Model& model, State& state, StepContext& ctx) override;
+  void evaluate_forces(const Model& model, const State& state, StepContext& ctx) override;
 
  private:
   void predict(const Model& m, State& s, const StepContext& ctx);

@@ -11,8 +11,10 @@
 
 namespace drape::detail {
 
-// Uses the spring lengths of the last force evaluation. Returns the springs broken now.
+// Uses the spring lengths and tensions of the last force evaluation. Returns the springs broken
+// now.
 std::size_t tear_threshold(const TearingSettings& t, const Model& m,
-                           const std::vector<double>& length, State& s);
+                           const std::vector<double>& length, const std::vector<double>& tension,
+                           State& s);
 
 }  // namespace drape::detail
