@@ -1,0 +1,288 @@
+// Peer benchmark: the same scene in Bullet's soft body (libbullet-dev 3.24) and in drape, in one
+// process. A 1 m cloth (0.2 kg/m^2), two corners pinned, draping over a sphere of radius 0.3 at
+// 60 Hz, for 3 s. Prints one Markdown table: ms/frame (median of the timed runs after a warm-up
+// run), particles, links or springs, max and mean strain of the structural links, particles
+// inside the sphere at the end, and drape/Bullet time ratios against both Bullet rows.
+//
+//   drape_peer_bench [--grids 70,128,256] [--repeats 3] [--seconds 3]
+#include <drape/drape.h>
+
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr double kRadius = 0.3, kSize = 1.0, kDensity = 0.2, kClothHeight = 0.35;
+constexpr int kFps = 60;
+
+struct Result {
+  std::string name, settings;
+  double ms = 0.0;
+  std::size_t particles = 0, links = 0, inside = 0;
+  double max_strain = 0.0, mean_strain = 0.0;
+  bool failed = false;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// --- Bullet -------------------------------------------------------------------------------
+
+struct BulletSettings {
+  const char* label;
+  int iterations;       // m_cfg.piterations
+  int steps_per_frame;  // fixed substeps
+  double voxel;         // sparse SDF voxel size (m)
+};
+
+Result run_bullet(int n, const BulletSettings& b, int frames, int repeats) {
+  Result r;
+  r.name = "Bullet";
+  r.settings = b.label;
+  std::vector<double> times;
+  for (int rep = 0; rep <= repeats; ++rep) {  // rep 0 is the warm-up
+    btSoftBodyRigidBodyCollisionConfiguration config;
+    btCollisionDispatcher dispatcher(&config);
+    btDbvtBroadphase broadphase;
+    btSequentialImpulseConstraintSolver solver;
+    btSoftRigidDynamicsWorld world(&dispatcher, &broadphase, &solver, &config);
+    world.setGravity(btVector3(0, -9.81, 0));
+    btSoftBodyWorldInfo& info = world.getWorldInfo();
+    info.m_gravity = btVector3(0, -9.81, 0);
+    info.m_sparsesdf.Initialize();
+    info.m_sparsesdf.setDefaultVoxelsz(btScalar(b.voxel));
+    info.m_sparsesdf.Reset();
+
+    btSphereShape sphere_shape{btScalar(kRadius)};
+    btDefaultMotionState motion(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, 0)));
+    btRigidBody sphere(btRigidBody::btRigidBodyConstructionInfo(0, &motion, &sphere_shape));
+    world.addRigidBody(&sphere);
+
+    const btScalar h = btScalar(0.5 * kSize), y = btScalar(kClothHeight);
+    // Corners 00 and 10 (fixeds 1 + 2) are the pinned "top" edge's ends, at z = -0.5.
+    btSoftBody* cloth =
+        btSoftBodyHelpers::CreatePatch(info, btVector3(-h, y, -h), btVector3(h, y, -h),
+                                       btVector3(-h, y, h), btVector3(h, y, h), n, n, 1 + 2, true);
+    cloth->getCollisionShape()->setMargin(0.005f);
+    cloth->m_cfg.piterations = b.iterations;
+    cloth->m_cfg.kDF = 0.4f;
+    cloth->setTotalMass(btScalar(kDensity * kSize * kSize));
+    cloth->setMass(0, 0);
+    cloth->setMass(n - 1, 0);
+    world.addSoftBody(cloth);
+
+    const auto begin = std::chrono::steady_clock::now();
+    for (int f = 0; f < frames; ++f)
+      world.stepSimulation(btScalar(1.0 / kFps), b.steps_per_frame,
+                           btScalar(1.0 / (kFps * b.steps_per_frame)));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    if (rep > 0) times.push_back(ms / frames);
+
+    if (rep == repeats) {
+      r.particles = std::size_t(cloth->m_nodes.size());
+      r.links = std::size_t(cloth->m_links.size());
+      double sum = 0.0;
+      std::size_t structural = 0;
+      for (int i = 0; i < cloth->m_links.size(); ++i) {
+        const btSoftBody::Link& l = cloth->m_links[i];
+        const double rest = l.m_rl;
+        if (rest > 1.01 * kSize / (n - 1)) continue;  // diagonals: not structural
+        const double strain = (l.m_n[0]->m_x - l.m_n[1]->m_x).length() / rest - 1.0;
+        r.max_strain = std::max(r.max_strain, strain);
+        sum += strain;
+        ++structural;
+      }
+      r.mean_strain = structural ? sum / double(structural) : 0.0;
+      for (int i = 0; i < cloth->m_nodes.size(); ++i) {
+        const btVector3& x = cloth->m_nodes[i].m_x;
+        if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(x.z()))
+          r.failed = true;
+        if (x.length() < kRadius) ++r.inside;
+      }
+      // A link stretched past 10x its rest length means the cloth blew up.
+      if (!std::isfinite(r.max_strain) || r.max_strain > 10.0) r.failed = true;
+    }
+    world.removeSoftBody(cloth);
+    delete cloth;
+    world.removeRigidBody(&sphere);
+  }
+  r.ms = median(times);
+  return r;
+}
+
+// --- drape --------------------------------------------------------------------------------
+
+struct DrapeSettings {
+  const char* solver;
+  int substeps, iterations;
+  const char* stretch;  // N/m, or "inf"
+};
+
+std::string scene(int n, const DrapeSettings& d, double seconds) {
+  char text[2048];
+  std::snprintf(text, sizeof text, R"(
+[simulation]
+duration = %g
+fps = %d
+substeps = %d
+iterations = %d
+solver = "%s"
+cg_tolerance = 1e-3
+[cloth]
+grid = [%d, %d]
+size = [%g, %g]
+center = [0.0, %g, 0.0]
+[material]
+density = %g
+stretch = %s
+shear = 50.0
+bend = 5.0
+damping = 0.05
+drag = 0.1
+[[pin]]
+select = ["corner:top-left", "corner:top-right"]
+[[collider]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = %g
+friction = 0.4
+thickness = 0.005
+)",
+                seconds, kFps, d.substeps, d.iterations, d.solver, n, n, kSize, kSize, kClothHeight,
+                kDensity, d.stretch, kRadius);
+  return text;
+}
+
+Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double seconds) {
+  Result r;
+  r.name = std::string("drape ") + d.solver;
+  char label[128];
+  std::snprintf(label, sizeof label, "%d substeps x %d it, stretch %s N/m", d.substeps,
+                d.iterations, d.stretch);
+  r.settings = label;
+  std::vector<double> times;
+  const drape::Settings s = drape::load_scene_text(scene(n, d, seconds), "peer", "peer", "");
+  for (int rep = 0; rep <= repeats; ++rep) {
+    drape::Simulation sim(s);
+    const auto begin = std::chrono::steady_clock::now();
+    try {
+      for (int f = 0; f < frames; ++f) sim.advance_frame();
+    } catch (const drape::Error&) {
+      r.failed = true;
+      return r;
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    if (rep > 0) times.push_back(ms / frames);
+    if (rep == repeats) {
+      const drape::Model& m = sim.model();
+      const drape::State& st = sim.state();
+      r.particles = m.particle_count;
+      r.links = m.springs.size();
+      double sum = 0.0;
+      std::size_t structural = 0;
+      for (std::size_t e = 0; e < m.springs.size(); ++e) {
+        if (m.springs.kind[e] != drape::SpringKind::kStructural) continue;
+        const int a = m.springs.a[e], b = m.springs.b[e];
+        const double len =
+            std::sqrt(std::pow(st.x[a] - st.x[b], 2) + std::pow(st.y[a] - st.y[b], 2) +
+                      std::pow(st.z[a] - st.z[b], 2));
+        const double strain = len / m.springs.rest[e] - 1.0;
+        r.max_strain = std::max(r.max_strain, strain);
+        sum += strain;
+        ++structural;
+      }
+      r.mean_strain = sum / double(structural);
+      r.inside = sim.count_penetrations();
+    }
+  }
+  r.ms = median(times);
+  return r;
+}
+
+std::vector<int> parse_list(const char* text) {
+  std::vector<int> out;
+  for (const char* p = text; *p;) {
+    out.push_back(std::atoi(p));
+    while (*p && *p != ',') ++p;
+    if (*p == ',') ++p;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> grids = {70, 128, 256};
+  int repeats = 3;
+  double seconds = 3.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--grids"))
+      grids = parse_list(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--repeats"))
+      repeats = std::max(1, std::atoi(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--seconds"))
+      seconds = std::atof(argv[i + 1]);
+    else {
+      std::fprintf(stderr,
+                   "usage: drape_peer_bench [--grids 70,128,256] [--repeats 3] [--seconds 3]\n");
+      return 2;
+    }
+  }
+  const int frames = int(std::lround(seconds * kFps));
+  const BulletSettings bullet_default{"default: 1 iteration, 1 step/frame, voxel 0.25 m", 1, 1,
+                                      0.25};
+  const BulletSettings bullet_tuned{"10 iterations, 4 steps/frame, voxel 0.025 m", 10, 4, 0.025};
+  std::printf(
+      "Peer benchmark: 1 m cloth, 0.2 kg/m^2, two corners pinned, over a sphere r = 0.3 m, "
+      "60 Hz, %g s; ms/frame = median of %d runs after a warm-up; strain of structural links "
+      "at the end.\n\n",
+      seconds, repeats);
+  std::printf(
+      "| grid | engine | settings | ms/frame | particles | links/springs | max strain | "
+      "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (int n : grids) {
+    const int scaled = std::max(1, int(std::ceil(80.0 * (n - 1) / 69.0)));
+    const std::vector<DrapeSettings> drape_cases = {
+        {"implicit-euler", 1, 1, "5000"},
+        {"xpbd", 20, 4, "inf"},
+        {"symplectic-euler", 3 * scaled, 1, "5000"},
+    };
+    std::vector<Result> rows = {run_bullet(n, bullet_default, frames, repeats),
+                                run_bullet(n, bullet_tuned, frames, repeats)};
+    for (const DrapeSettings& d : drape_cases)
+      rows.push_back(run_drape(n, d, frames, repeats, seconds));
+    for (const Result& r : rows) {
+      if (r.failed) {
+        std::printf("| %d² | %s | %s | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
+                    r.settings.c_str());
+        continue;
+      }
+      const auto ratio = [&](const Result& base) {
+        return base.failed ? std::string("–") : std::to_string(r.ms / base.ms).substr(0, 5);
+      };
+      std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %.3f | %.4f | %zu | %s | %s |\n", n,
+                  r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, r.max_strain,
+                  r.mean_strain, r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
