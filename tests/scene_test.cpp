@@ -19,7 +19,7 @@ std::string scene_error(const std::string& text, const std::vector<Override>& ov
 
 TEST(SceneErrors, UnknownKeyNamesLineAndSuggests) {
   const std::string e = scene_error("[simulation]\nfps = 30\nsubstep = 3\n");
-  EXPECT_NE(e.find("bad.toml:3:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.toml:3:1:"), std::string::npos) << e;  // the key, not its value
   EXPECT_NE(e.find("simulation.substep"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'substeps'"), std::string::npos) << e;
 }
@@ -31,7 +31,7 @@ TEST(SceneErrors, UnknownSectionSuggests) {
 
 TEST(SceneErrors, WrongType) {
   const std::string e = scene_error("[simulation]\nfps = \"sixty\"\n");
-  EXPECT_NE(e.find("bad.toml:2:7"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.toml:2:7:"), std::string::npos) << e;
   EXPECT_NE(e.find("expected an integer, got a string"), std::string::npos) << e;
 }
 

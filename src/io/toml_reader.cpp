@@ -222,8 +222,15 @@ void TableReader::finish() const {
     const std::string near = closest_match(k, known_);
     std::string allowed;
     for (const std::string& a : known_) allowed += (allowed.empty() ? "" : ", ") + a;
+    // The key's own position (toml++ records it), not its value's.
+    const toml::source_region& at = key.source();
+    const std::string path = at.path ? *at.path : source_;
+    const std::string place = at.begin.line == 0 ? where(value, source_)
+                              : path.starts_with("--set")
+                                  ? path
+                                  : fmt::format("{}:{}:{}", path, at.begin.line, at.begin.column);
     throw Error(ErrorKind::kInput,
-                fmt::format("{}: unknown key '{}'{}{}", where(value, source_), qualified(k),
+                fmt::format("{}: unknown key '{}'{}{}", place, qualified(k),
                             near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near),
                             allowed.empty() ? "" : fmt::format("; known keys: {}", allowed)));
   }
