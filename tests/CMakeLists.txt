@@ -15,6 +15,11 @@ target_compile_definitions(drape_tests PRIVATE
   DRAPE_CLI="$<TARGET_FILE:drape_cli>"
   DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(drape_tests drape_cli)
+if(DRAPE_SANITIZE)
+  # The sanitizer run checks memory and undefined behaviour on the same tests, at sizes that
+  # keep it quick (helpers.h: kSanitized); the release run checks the physics at full size.
+  target_compile_definitions(drape_tests PRIVATE DRAPE_SANITIZED=1)
+endif()
 # ctest runs tests side by side on the cores, so each test gets one OpenMP thread (tests that
 # compare thread counts ask for threads explicitly); passive waiting avoids spinning on shared
 # cores.

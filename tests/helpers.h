@@ -15,6 +15,14 @@
 
 namespace drape::test {
 
+// True in the AddressSanitizer build, where the heaviest whole-scene tests run on smaller
+// grids (they run at full size in the release build).
+#ifdef DRAPE_SANITIZED
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // Particles at the given positions with the given masses; `fixed` ones get inverse mass 0.
 inline Model particles_model(const std::vector<Vec3>& positions, double mass) {
   Model m;

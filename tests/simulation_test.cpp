@@ -63,9 +63,12 @@ double static_sag(int n) {
 }
 
 TEST(Hanging, StaticSagAgreesAcrossGridRefinement) {
-  const double s35 = static_sag(35), s70 = static_sag(70), s140 = static_sag(140);
+  const double s35 = static_sag(35), s70 = static_sag(70);
   EXPECT_NEAR(s35 / s70, 1.0, 0.05) << s35 << " " << s70;
-  EXPECT_NEAR(s140 / s70, 1.0, 0.05) << s140 << " " << s70;
+  if (!kSanitized) {
+    const double s140 = static_sag(140);
+    EXPECT_NEAR(s140 / s70, 1.0, 0.05) << s140 << " " << s70;
+  }
   EXPECT_GT(s70, 0.9);  // it does hang: about the sheet's length below the pins
 }
 
@@ -112,7 +115,13 @@ TEST(Motion, ScriptedCornerMovesExactlyAsAsked) {
 
 TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
   for (const std::string& solver : kStableSolvers) {
-    Simulation sim(load_scene("drape", with_solver(solver)));
+    std::vector<Override> small;
+    if (kSanitized) {
+      small.push_back({"cloth.grid", "[35, 35]"});
+      if (solver != "implicit-euler" && solver != "xpbd")
+        small.push_back({"simulation.substeps", "40"});
+    }
+    Simulation sim(load_scene("drape", with_solver(solver, small)));
     const int frames = sim.settings().simulation.frame_count();
     std::size_t worst = 0, touching = 0;
     for (int f = 0; f < frames; ++f) {
@@ -128,7 +137,7 @@ TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
       const Vec3 x(sim.state().x[i], sim.state().y[i], sim.state().z[i]);
       if ((x - sphere.center).norm() < sphere.radius + 2 * sphere.thickness) ++touching;
     }
-    EXPECT_GT(touching, 100u) << solver;
+    EXPECT_GT(touching, kSanitized ? 25u : 100u) << solver;
     EXPECT_LT(sim.stats().kinetic, 0.01) << solver;  // and came to rest there
   }
 }
@@ -257,7 +266,7 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
     for (int threads : {1, 2}) {
       // Explicit Euler gains energy in every undamped mode and blows up once the sheet hits the
       // sphere (frame ~16): compare it over the free fall only.
-      const int frames = solver == "explicit-euler" ? 12 : 30;
+      const int frames = solver == "explicit-euler" ? 12 : kSanitized ? 18 : 30;
       Simulation sim(load_scene(
           "drape", with_solver(solver, {{"simulation.threads", std::to_string(threads)}})));
       for (int f = 0; f < frames; ++f) sim.advance_frame();

@@ -66,7 +66,9 @@ TEST(Chain, XpbdElongationWithinTwoPercentAtDefaultSettings) {
 // A stiff sheet (5000 N/m, 0.2 kg/m^2, 70 x 70) held along its top edge, at 60 frames per
 // second for 5 s.
 Settings stiff_sheet(const std::string& solver, int substeps, int iterations = 1) {
-  return load_scene("hanging", {{"material.stretch", "5000"},
+  const char* grid = kSanitized ? "[35, 35]" : "[70, 70]";  // smaller under the sanitizers
+  return load_scene("hanging", {{"cloth.grid", grid},
+                                {"material.stretch", "5000"},
                                 {"pin.0.select", "edge:top"},
                                 {"cloth.v_axis", "[0, -1, 0]"},
                                 {"material.drag", "0.3"},
@@ -78,7 +80,7 @@ Settings stiff_sheet(const std::string& solver, int substeps, int iterations = 1
 
 void expect_stable_and_taut(const Settings& s) {
   Simulation sim(s);
-  ASSERT_EQ(sim.model().particle_count, 4900u);
+  ASSERT_EQ(sim.model().particle_count, std::size_t(s.cloth.nu * s.cloth.nv));
   for (int f = 0; f < s.simulation.frame_count(); ++f) sim.advance_frame();  // throws on blow-up
   EXPECT_LT(sim.stats().max_strain, 0.02) << s.simulation.solver;
   EXPECT_LT(sim.stats().kinetic, 1e-6) << s.simulation.solver;

@@ -180,6 +180,7 @@ struct BenchOptions {
   int frames = 30;
   int repeats = 3;
   int threads = 0;
+  int substeps = 0;  // 0: the scene's, scaled with the grid
   bool compare = false;
 };
 
@@ -284,7 +285,8 @@ int bench(const BenchOptions& o) {
     const int substeps = int(std::ceil(base.simulation.substeps * double(o.grid - 1) /
                                        double(std::max(base.cloth.nu, base.cloth.nv) - 1)));
     sets.push_back({"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)});
-    sets.push_back({"simulation.substeps", std::to_string(std::max(1, substeps))});
+    sets.push_back({"simulation.substeps",
+                    std::to_string(o.substeps > 0 ? o.substeps : std::max(1, substeps))});
   }
   if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
   if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});
@@ -355,6 +357,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bench_cmd->add_option("--threads", bench_opts.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 256));
+  bench_cmd
+      ->add_option("--substeps", bench_opts.substeps,
+                   "substeps per frame (default: the scene's, scaled with the grid)")
+      ->check(CLI::PositiveNumber);
   bench_cmd->add_flag(
       "--compare", bench_opts.compare,
       "run every solver to t = 1 s against a small-step reference and print a table");
