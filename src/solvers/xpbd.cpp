@@ -56,26 +56,27 @@ void Xpbd::prepare(const Model& model, StepContext&) {
     order_[std::size_t(fill[std::size_t(colour[k])]++)] = std::int32_t(k);
   serial_colour_ = colours > kSerial ? kSerial : -1;
   lambda_.assign(e, 0.0);
+  alpha_.assign(e, 0.0);
+  compliance_dt_ = -1.0;
   for (auto* v : {&px_, &py_, &pz_}) v->assign(n, 0.0);
 }
 
 // One distance constraint, eq. 18.
-void Xpbd::solve_spring(const Model& m, State& s, std::int32_t e, double h) {
-  const double k = s.stiffness[e];
-  if (k <= 0.0) return;  // torn, or no stiffness for this kind
+void Xpbd::solve_spring(const Model& m, State& s, std::int32_t e) {
+  const double alpha = alpha_[e];  // alpha~ = alpha / h^2 = 1 / (k h^2), 0 = inextensible
+  if (alpha < 0.0) return;         // torn, or no stiffness for this kind
   const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
   const double wa = s.inv_mass[a], wb = s.inv_mass[b];
   if (wa + wb == 0.0) return;
   const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
   const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
   if (len < 1e-12) return;
-  const double ux = dx / len, uy = dy / len, uz = dz / len;
-  const double alpha = 1.0 / (k * h * h);  // alpha~ = alpha / h^2, alpha = 1/k
   const double c = len - m.springs.rest[e];
   const double dl = (-c - alpha * lambda_[e]) / (wa + wb + alpha);
   lambda_[e] += dl;
-  s.x[a] += wa * dl * ux, s.y[a] += wa * dl * uy, s.z[a] += wa * dl * uz;
-  s.x[b] -= wb * dl * ux, s.y[b] -= wb * dl * uy, s.z[b] -= wb * dl * uz;
+  const double g = dl / len;  // dl * u = g * d: one division for the direction and the step
+  s.x[a] += wa * g * dx, s.y[a] += wa * g * dy, s.z[a] += wa * g * dz;
+  s.x[b] -= wb * g * dx, s.y[b] -= wb * g * dy, s.z[b] -= wb * g * dz;
 }
 
 // Backward Euler of the spring's damping force on its two ends alone: the relative velocity
@@ -87,15 +88,26 @@ void Xpbd::damp_spring(const Model& m, State& s, std::int32_t e, double h) {
   const double w = s.inv_mass[a] + s.inv_mass[b];
   if (w == 0.0) return;
   const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
-  const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
-  if (len < 1e-12) return;
-  const double ux = dx / len, uy = dy / len, uz = dz / len;
-  const double rel = (s.vx[a] - s.vx[b]) * ux + (s.vy[a] - s.vy[b]) * uy + (s.vz[a] - s.vz[b]) * uz;
-  const double p = -rel * c * h / (1.0 + c * h * w);  // impulse per unit mass weight
-  s.vx[a] += s.inv_mass[a] * p * ux, s.vy[a] += s.inv_mass[a] * p * uy,
-      s.vz[a] += s.inv_mass[a] * p * uz;
-  s.vx[b] -= s.inv_mass[b] * p * ux, s.vy[b] -= s.inv_mass[b] * p * uy,
-      s.vz[b] -= s.inv_mass[b] * p * uz;
+  const double len2 = dx * dx + dy * dy + dz * dz;
+  if (len2 < 1e-24) return;
+  // With d unnormalised, (v_rel . d) d / |d|^2 is the relative velocity along the spring: no
+  // square root needed.
+  const double rel = (s.vx[a] - s.vx[b]) * dx + (s.vy[a] - s.vy[b]) * dy + (s.vz[a] - s.vz[b]) * dz;
+  const double p = -rel * c * h / ((1.0 + c * h * w) * len2);
+  s.vx[a] += s.inv_mass[a] * p * dx, s.vy[a] += s.inv_mass[a] * p * dy,
+      s.vz[a] += s.inv_mass[a] * p * dz;
+  s.vx[b] -= s.inv_mass[b] * p * dx, s.vy[b] -= s.inv_mass[b] * p * dy,
+      s.vz[b] -= s.inv_mass[b] * p * dz;
+}
+
+// alpha~ = 1 / (k h^2) per spring, recomputed only when dt changes or a spring tears (k = 0,
+// marked -1); k = inf gives 0, an inextensible constraint.
+void Xpbd::refresh_compliance(const State& s, double h) {
+  if (h == compliance_dt_ && s.broken_count == compliance_broken_) return;
+  for (std::size_t e = 0; e < alpha_.size(); ++e)
+    alpha_[e] = s.stiffness[e] > 0.0 ? 1.0 / (s.stiffness[e] * h * h) : -1.0;
+  compliance_dt_ = h;
+  compliance_broken_ = s.broken_count;
 }
 
 void Xpbd::predict(const Model& m, State& s, const StepContext& ctx) {
@@ -153,10 +165,11 @@ void Xpbd::solve_contacts(State& s, const StepContext& ctx) {
 }
 
 void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
+  refresh_compliance(s, ctx.dt);
   predict(m, s, ctx);
   std::fill(lambda_.begin(), lambda_.end(), 0.0);
   for (int it = 0; it < ctx.iterations; ++it) {
-    for_each_colour(ctx, [&](std::int32_t e) { solve_spring(m, s, e, ctx.dt); });
+    for_each_colour(ctx, [&](std::int32_t e) { solve_spring(m, s, e); });
     solve_contacts(s, ctx);
   }
   ctx.solver_iterations += ctx.iterations;
