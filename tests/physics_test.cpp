@@ -101,15 +101,21 @@ TEST(FreeFall, EachIntegratorMatchesItsClosedForm) {
   }
 }
 
-TEST(Energy, SymplecticEulerStaysBoundedOver1e5Steps) {
-  Integration it = oscillator("symplectic-euler", 1e-3);
+// Largest relative deviation of the oscillator's energy from its start over 1e5 steps.
+double worst_energy_drift(const std::string& solver) {
+  Integration it = oscillator(solver, 1e-3);
   const double e0 = oscillator_energy(it);
   double worst = 0.0;
   for (int i = 0; i < 100000; ++i) {
     it.step();
     worst = std::max(worst, std::abs(oscillator_energy(it) / e0 - 1.0));
   }
+  return worst;
+}
+
+TEST(Energy, SymplecticEulerStaysBoundedOver1e5Steps) {
   // Symplectic Euler conserves a modified energy: the true one oscillates by about omega h / 2.
+  const double worst = worst_energy_drift("symplectic-euler");
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(worst, 1e-4);  // it does oscillate: this is not an exact integrator
 }
@@ -125,14 +131,7 @@ TEST(Energy, ExplicitEulerGrowsOver1e5Steps) {
 }
 
 TEST(Energy, VerletStaysBoundedOver1e5Steps) {
-  Integration it = oscillator("verlet", 1e-3);
-  const double e0 = oscillator_energy(it);
-  double worst = 0.0;
-  for (int i = 0; i < 100000; ++i) {
-    it.step();
-    worst = std::max(worst, std::abs(oscillator_energy(it) / e0 - 1.0));
-  }
-  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst_energy_drift("verlet"), 1e-3);
 }
 
 }  // namespace
