@@ -13,7 +13,8 @@ target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape GTest::gtest fmt::fmt)
 target_compile_definitions(drape_tests PRIVATE
   DRAPE_CLI="$<TARGET_FILE:drape_cli>"
-  DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  DRAPE_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/test_output")
 add_dependencies(drape_tests drape_cli)
 if(DRAPE_SANITIZE)
   # The sanitizer run checks memory and undefined behaviour on the same tests, at sizes that

@@ -82,9 +82,10 @@ inline CliResult run_cli(const std::string& args) {
   return r;
 }
 
-// A fresh, empty folder under the build tree for one test.
+// A fresh, empty folder under the build tree for one test (never in the source tree, whatever
+// the working directory).
 inline std::string scratch_dir(const std::string& name) {
-  const std::string dir = std::string("test_output/") + name;
+  const std::string dir = std::string(DRAPE_TEST_OUTPUT "/") + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
