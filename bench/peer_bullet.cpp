@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
       "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : grids) {
-    const int scaled = std::max(1, int(std::ceil(80.0 * (n - 1) / 69.0)));
+    const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
     const std::vector<DrapeSettings> drape_cases = {
         {"implicit-euler", 1, 1, "5000"},
         {"xpbd", 20, 4, "inf"},

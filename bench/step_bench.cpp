@@ -9,7 +9,7 @@
 namespace {
 
 drape::Settings scene(int n, const std::string& solver) {
-  const int substeps = int(std::ceil(80.0 * (n - 1) / 69.0));
+  const int substeps = drape::substeps_for_grid(drape::load_scene("drape"), n);
   return drape::load_scene("drape",
                            {{"cloth.grid", "[" + std::to_string(n) + "," + std::to_string(n) + "]"},
                             {"simulation.substeps", std::to_string(substeps)},

@@ -13,7 +13,7 @@ namespace {
 // The hanging scene at n x n with substeps scaled to the spacing (the explicit stability limit
 // shrinks with it), extra air drag so that it settles in `seconds`.
 Settings hanging(int n, double seconds) {
-  const int substeps = int(std::ceil(80.0 * (n - 1) / 69.0));
+  const int substeps = substeps_for_grid(load_scene("hanging"), n);
   return load_scene("hanging", {{"cloth.grid", fmt::format("[{}, {}]", n, n)},
                                 {"simulation.substeps", std::to_string(substeps)},
                                 {"simulation.duration", fmt::format("{}", seconds)},

@@ -214,9 +214,7 @@ TimedRun timed_run(const Settings& s, int frames) {
 int bench_compare(const BenchOptions& o) {
   const Settings base = load_scene(o.scene);
   if (!base.cloth.is_grid()) throw Error(ErrorKind::kInput, "--compare needs a grid scene");
-  const int scaled =
-      std::max(1, int(std::ceil(base.simulation.substeps * double(o.grid - 1) /
-                                double(std::max(base.cloth.nu, base.cloth.nv) - 1))));
+  const int scaled = substeps_for_grid(base, o.grid);
   const int frames = base.simulation.fps;  // one second
   auto settings = [&](const std::string& solver, int substeps, int iterations, double tol) {
     std::vector<Override> sets = {{"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)},
@@ -282,11 +280,9 @@ int bench(const BenchOptions& o) {
   Settings base = load_scene(o.scene);
   std::vector<Override> sets;
   if (base.cloth.is_grid()) {
-    const int substeps = int(std::ceil(base.simulation.substeps * double(o.grid - 1) /
-                                       double(std::max(base.cloth.nu, base.cloth.nv) - 1)));
     sets.push_back({"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)});
     sets.push_back({"simulation.substeps",
-                    std::to_string(o.substeps > 0 ? o.substeps : std::max(1, substeps))});
+                    std::to_string(o.substeps > 0 ? o.substeps : substeps_for_grid(base, o.grid))});
   }
   if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
   if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});

@@ -30,6 +30,11 @@ struct FrameStats {
 // The names `simulation.solver` accepts, in the order `drape info` lists them.
 std::vector<std::string> solver_names();
 
+// The substeps that keep a grid scene's explicit stability margin when its grid becomes
+// n x n: with stiffness per width, k stays and m shrinks with the spacing squared, so the
+// stable dt ~ sqrt(m / k) shrinks like the spacing. (The scene's substeps for a mesh cloth.)
+int substeps_for_grid(const Settings& scene, int n);
+
 class Solver;
 struct StepContext;
 

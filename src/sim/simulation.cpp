@@ -13,6 +13,12 @@
 
 namespace drape {
 
+int substeps_for_grid(const Settings& scene, int n) {
+  if (!scene.cloth.is_grid()) return scene.simulation.substeps;
+  const int base = std::max(scene.cloth.nu, scene.cloth.nv) - 1;
+  return std::max(1, int(std::ceil(scene.simulation.substeps * double(n - 1) / double(base))));
+}
+
 int SimulationSettings::frame_count() const {
   return std::max(1, int(std::lround(duration * fps)));
 }
