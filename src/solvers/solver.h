@@ -55,6 +55,29 @@ void compute_forces(const Model& model, const State& state, StepContext& ctx);
 // themselves).
 void gather_forces(const Model& model, const State& state, StepContext& ctx);
 
+// Restrict-qualified views of the arrays an explicit integrator updates: they never overlap,
+// which lets its per-particle loop vectorise.
+struct ParticleViews {
+  double* __restrict x, * __restrict y, * __restrict z;
+  double* __restrict vx, * __restrict vy, * __restrict vz;
+  const double* __restrict fx, * __restrict fy, * __restrict fz;
+  const double* __restrict inv_mass;
+  std::ptrdiff_t count;
+
+  ParticleViews(State& s, const StepContext& ctx)
+      : x(s.x.data()),
+        y(s.y.data()),
+        z(s.z.data()),
+        vx(s.vx.data()),
+        vy(s.vy.data()),
+        vz(s.vz.data()),
+        fx(ctx.fx.data()),
+        fy(ctx.fy.data()),
+        fz(ctx.fz.data()),
+        inv_mass(s.inv_mass.data()),
+        count(std::ptrdiff_t(s.x.size())) {}
+};
+
 class Solver {
  public:
   virtual ~Solver() = default;
