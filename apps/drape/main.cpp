@@ -87,10 +87,13 @@ int run(const RunOptions& o) {
                settings.name, settings.source, model.particle_count, model.springs.size(), frames,
                settings.simulation.fps, sim.dt(), settings.simulation.solver);
   StatsWriter stats((dir / "stats.csv").string());
+  // Writes frame f and returns its statistics (computed once: they cost a pass over springs).
   auto write_frame = [&](int f) {
     if (write_obj_frames && f % every == 0)
       write_obj((dir / frame_file_name(f)).string(), model, sim.state());
-    stats.write(sim.stats());
+    const FrameStats frame_stats = sim.stats();
+    stats.write(frame_stats);
+    return frame_stats;
   };
   write_frame(0);
   cli::Progress progress(frames, !o.quiet);
@@ -100,8 +103,7 @@ int run(const RunOptions& o) {
   try {
     for (int f = 1; f <= frames; ++f) {
       sim.advance_frame();
-      step_ms += sim.stats().step_ms;
-      write_frame(f);
+      step_ms += write_frame(f).step_ms;
       done = f;
       progress.update(f);
     }
