@@ -61,6 +61,8 @@ add_library(drape
   src/collision/plane.cpp
   src/collision/sphere.cpp
   src/collision/sphere_fit.cpp
+  src/tearing/progressive.cpp
+  src/tearing/split.cpp
   src/tearing/threshold.cpp
   src/sim/simulation.cpp
   src/lab/settle.cpp

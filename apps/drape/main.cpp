@@ -39,15 +39,15 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
 
 bool is_drape_output(const fs::path& p) {
   const std::string name = p.filename().string();
-  return name == "stats.csv" || name == "shadow.png" ||
+  return name == "stats.csv" || name == "tears.csv" || name == "shadow.png" ||
          (name.starts_with("frame_") && (name.ends_with(".obj") || name.ends_with(".obj.part")));
 }
 
 }  // namespace
 
 // An empty or new folder is used as is. A non-empty one is refused unless --force, and then
-// only drape's own files in it (frame_*.obj, stats.csv, shadow.png) are removed; nothing else
-// is touched.
+// only drape's own files in it (frame_*.obj, stats.csv, tears.csv, shadow.png) are removed; nothing
+// else is touched.
 void cli::prepare_output(const fs::path& dir, bool force) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -95,12 +95,16 @@ int run(const RunOptions& o) {
                settings.name, settings.source, model.particle_count, model.springs.size(), frames,
                settings.simulation.fps, sim.dt(), settings.simulation.solver);
   StatsWriter stats((dir / "stats.csv").string());
+  const bool tearing = settings.tearing.enabled || !settings.cuts.empty();
+  std::unique_ptr<TearWriter> tears;
+  if (tearing) tears = std::make_unique<TearWriter>((dir / "tears.csv").string());
   // Writes frame f and returns its statistics (computed once: they cost a pass over springs).
   auto write_frame = [&](int f) {
     if (write_obj_frames && f % every == 0)
       write_obj((dir / frame_file_name(f)).string(), model, sim.state());
     const FrameStats frame_stats = sim.stats();
     stats.write(frame_stats);
+    if (tears) tears->write(sim.tears());
     return frame_stats;
   };
   write_frame(0);
@@ -130,10 +134,13 @@ int run(const RunOptions& o) {
     fmt::print("  wall time:       {:.2f} s ({:.2f} ms/frame stepping, {:.2f} ms/frame in all)\n",
                wall, step_ms / frames, 1e3 * wall / frames);
     fmt::print("  broken springs:  {}\n", last.broken_springs);
+    if (tearing)
+      fmt::print("  edges torn:      {} ({} piece{})\n", sim.tears().size(), last.pieces,
+                 last.pieces == 1 ? "" : "s");
     fmt::print("  penetrations:    {}\n", last.penetrations);
     fmt::print("  max strain:      {:.4f}\n", last.max_strain);
-    fmt::print("  output:          {}/ ({}stats.csv)\n", dir.string(),
-               write_obj_frames ? "frame_NNNN.obj, " : "");
+    fmt::print("  output:          {}/ ({}stats.csv{})\n", dir.string(),
+               write_obj_frames ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "");
   }
   return 0;
 }
@@ -184,9 +191,18 @@ int info(const std::string& scene, const std::vector<std::string>& sets) {
           c.center.x(), c.center.y(), c.center.z(), c.radius,
           c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh), c.friction);
   }
-  if (s.tearing.enabled)
-    fmt::print("tearing:     max_force {} N, max_strain {}\n", s.tearing.max_force,
+  if (s.tearing.enabled && s.tearing.model == TearingModel::kThreshold)
+    fmt::print("tearing:     threshold, max_force {} N, max_strain {}\n", s.tearing.max_force,
                s.tearing.max_strain);
+  else if (s.tearing.enabled)
+    fmt::print(
+        "tearing:     progressive, strength {} / {} N/m (warp / weft), crack speed {} m/s, "
+        "at most {} edge{} per step\n",
+        s.tearing.strength_warp, s.tearing.strength_weft, s.tearing.crack_speed,
+        s.tearing.max_per_step, s.tearing.max_per_step == 1 ? "" : "s");
+  for (const CutSettings& c : s.cuts)
+    fmt::print("cut:         at {} s from ({}, {}, {}) to ({}, {}, {})\n", c.time, c.from.x(),
+               c.from.y(), c.from.z(), c.to.x(), c.to.y(), c.to.z());
   return 0;
 }
 

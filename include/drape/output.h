@@ -33,6 +33,22 @@ class StatsWriter {
   std::string path_;
 };
 
+// tears.csv: one row per edge torn or cut (Simulation::tears()), flushed after each write.
+class TearWriter {
+ public:
+  explicit TearWriter(const std::string& path);  // throws Error(kIo)
+  ~TearWriter();
+  TearWriter(const TearWriter&) = delete;
+  TearWriter& operator=(const TearWriter&) = delete;
+  void write(const std::vector<TearEvent>& tears);  // the rows not written yet
+  static const char* header();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::size_t written_ = 0;
+};
+
 // Writes an 8-bit grey image (row 0 at the top) as PNG, atomically. Throws Error(kIo).
 void write_png_gray(const std::string& path, int width, int height,
                     const std::vector<std::uint8_t>& pixels);

@@ -103,10 +103,30 @@ struct MotionSettings {
   double end = 1.0;               // s
 };
 
+enum class TearingModel : std::uint8_t { kProgressive, kThreshold };
+
 struct TearingSettings {
   bool enabled = false;
-  double max_force = 0.0;   // N, elastic force above which a spring breaks (0 = no force limit)
-  double max_strain = 0.0;  // strain (dL/L) above which a spring breaks (0 = no strain limit)
+  // "progressive" (the default): an edge of the triangle mesh tears when the membrane's tension
+  // across it passes the fabric's strength, a few edges per step, and the mesh splits there.
+  // "threshold": the report's rule, a spring breaks when its force or strain passes a limit.
+  TearingModel model = TearingModel::kProgressive;
+  double max_force = 0.0;      // threshold: N, elastic force above which a spring breaks (0 = none)
+  double max_strain = 0.0;     // threshold: strain (dL/L) above which a spring breaks (0 = none)
+  double strength_warp = 0.0;  // progressive: N/m, tension across the warp (u) that tears it
+  double strength_weft = 0.0;  // progressive: N/m, the same across the weft (v)
+  int max_per_step = 1;        // progressive: edges that may tear in one step (most loaded first)
+  // progressive: m/s, the fastest a crack runs. An overloaded edge of rest length l gathers
+  // damage at (crack_speed / l) (1 - strength / load) and tears when it reaches 1; damage never
+  // heals, so repeated overloads add up. 0 tears an overloaded edge at once.
+  double crack_speed = 1.0;
+};
+
+// A scripted cut: at `time`, the cloth is cut along the mesh edges that follow the segment
+// from -> to (points near the cloth at rest).
+struct CutSettings {
+  Vec3 from{0.0, 0.0, 0.0}, to{0.0, 0.0, 0.0};  // m, in the rest configuration
+  double time = 0.0;                            // s
 };
 
 struct OutputSettings {
@@ -127,6 +147,7 @@ struct Settings {
   std::vector<PinSettings> pins;
   std::vector<MotionSettings> motions;
   TearingSettings tearing;
+  std::vector<CutSettings> cuts;
   OutputSettings output;
 };
 

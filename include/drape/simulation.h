@@ -21,10 +21,22 @@ struct FrameStats {
   double total = 0.0;       // J
   double max_strain = 0.0;  // max (L - l)/l over unbroken structural springs
   std::size_t broken_springs = 0;
+  std::size_t pieces = 1;           // connected pieces of cloth
   std::size_t penetrations = 0;     // free particles inside a collider's surface
   long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
   double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
   double step_ms = 0.0;             // wall time of the frame's steps
+};
+
+// One edge torn (or cut), as tears.csv records it.
+struct TearEvent {
+  double time = 0.0;                      // s, end of the step in which it tore
+  int frame = 0;                          // the frame being computed (1 = the first)
+  std::int32_t a = 0, b = 0;              // the edge's particles, in the original numbering
+  Vec3 position{0.0, 0.0, 0.0};           // m, the edge's midpoint when it tore
+  double load = 0.0;                      // N/m, tension across the edge (0 for a cut)
+  double force = 0.0;                     // N, load times the edge's rest length
+  std::int32_t piece_a = 0, piece_b = 0;  // the piece each side is in after the split
 };
 
 // The names `simulation.solver` accepts, in the order `drape info` lists them.
@@ -37,6 +49,10 @@ int substeps_for_grid(const Settings& scene, int n);
 
 class Solver;
 struct StepContext;
+namespace detail {
+class Splitter;
+class ProgressiveTearing;
+}  // namespace detail
 
 class Simulation {
  public:
@@ -56,6 +72,12 @@ class Simulation {
   // last step's force evaluation (made now if the solver kept none). At rest it balances the
   // weight.
   Vec3 pin_reaction() const;
+  // Cuts the cloth along the mesh edges that follow the segment from -> to (points near the
+  // cloth where it is now, or at rest if `at_rest`), splitting the mesh there; the viewer's
+  // mouse cut and the scene's [[cut]] use it. Returns the edges cut (0 if none could be).
+  std::size_t cut(const Vec3& from, const Vec3& to, bool at_rest = false);
+  // Every edge torn or cut so far, in order.
+  const std::vector<TearEvent>& tears() const { return tears_; }
   // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
   std::size_t count_penetrations() const;
 
@@ -71,14 +93,21 @@ class Simulation {
   void stage_collide();
   void stage_tear();
   void check_blow_up() const;
+  void apply_cuts(const std::vector<std::int32_t>& slots, const std::vector<double>& loads);
 
   Settings settings_;
   Model model_;
   State state_;
   std::unique_ptr<Solver> solver_;
   std::unique_ptr<StepContext> context_;
-  std::vector<std::uint8_t> driven_;  // per particle: moved by a motion this step
-  double energy_limit_ = 0.0;         // J: kinetic energy above this is a blow-up
+  std::vector<std::uint8_t> driven_;            // per particle: moved by a motion this step
+  std::unique_ptr<detail::Splitter> splitter_;  // mesh cutting (progressive tearing, cuts)
+  std::unique_ptr<detail::ProgressiveTearing> progressive_;
+  std::vector<TearEvent> tears_;
+  std::size_t next_cut_ = 0;  // scripted cuts done (settings_.cuts sorted by time)
+  std::vector<std::int32_t> tear_slots_;
+  std::vector<double> tear_loads_;
+  double energy_limit_ = 0.0;  // J: kinetic energy above this is a blow-up
   double last_frame_ms_ = 0.0;
   int frame_ = 0;
   std::int64_t steps_ = 0;  // steps taken; time = steps * dt

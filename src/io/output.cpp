@@ -82,8 +82,8 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
 }
 
 const char* StatsWriter::header() {
-  return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,penetrations,step_"
-         "ms";
+  return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,pieces,"
+         "penetrations,solver_iterations,solver_residual,step_ms";
 }
 
 StatsWriter::StatsWriter(const std::string& path) : path_(path) {
@@ -99,9 +99,37 @@ StatsWriter::~StatsWriter() {
 }
 
 void StatsWriter::write(const FrameStats& s) {
-  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{:.3g},{:.3f}\n",
+  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{:.3g},{:.3f}\n",
              s.frame, s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain,
-             s.broken_springs, s.penetrations, s.solver_iterations, s.solver_residual, s.step_ms);
+             s.broken_springs, s.pieces, s.penetrations, s.solver_iterations, s.solver_residual,
+             s.step_ms);
+  if (std::fflush(file_) != 0)
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+}
+
+const char* TearWriter::header() {
+  return "time,frame,particle_a,particle_b,x,y,z,load,force,piece_a,piece_b";
+}
+
+TearWriter::TearWriter(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  fmt::print(file_, "{}\n", header());
+  std::fflush(file_);
+}
+
+TearWriter::~TearWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void TearWriter::write(const std::vector<TearEvent>& tears) {
+  for (; written_ < tears.size(); ++written_) {
+    const TearEvent& t = tears[written_];
+    fmt::print(file_, "{:.6f},{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{}\n", t.time, t.frame,
+               t.a, t.b, t.position.x(), t.position.y(), t.position.z(), t.load, t.force, t.piece_a,
+               t.piece_b);
+  }
   if (std::fflush(file_) != 0)
     throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
 }

@@ -23,9 +23,9 @@ using detail::TableReader;
 
 namespace {
 
-const std::vector<std::string> kSections = {"description", "simulation", "cloth",
-                                            "material",    "collider",   "pin",
-                                            "motion",      "tearing",    "output"};
+const std::vector<std::string> kSections = {"description", "simulation", "cloth",  "material",
+                                            "collider",    "pin",        "motion", "tearing",
+                                            "cut",         "output"};
 
 const toml::table& section_table(const toml::table& root, const std::string& key,
                                  const std::string& source) {
@@ -263,15 +263,58 @@ void check_inextensible(const toml::table& root, const Settings& s) {
   }
 }
 
-void read_tearing(const toml::table& t, const std::string& source, TearingSettings& tear) {
+void read_tearing(const toml::table& t, const std::string& source, const MaterialSettings& m,
+                  TearingSettings& tear) {
   TableReader r(t, "tearing", source);
   tear.enabled = true;  // writing a [tearing] section turns it on unless enabled = false
   r.read("enabled", tear.enabled);
-  r.read("max_force", tear.max_force, Range::non_negative());
-  r.read("max_strain", tear.max_strain, Range::non_negative());
-  if (tear.enabled && tear.max_force == 0.0 && tear.max_strain == 0.0)
-    r.fail("max_force", "tearing is enabled but neither max_force nor max_strain is set (> 0)");
+  // Without a model key, the keys written choose: max_force / max_strain are the threshold
+  // rule's, anything else is progressive (the default).
+  std::string model = r.has("max_force") || r.has("max_strain") ? "threshold" : "progressive";
+  r.read("model", model, {"progressive", "threshold"});
+  tear.model = model == "threshold" ? TearingModel::kThreshold : TearingModel::kProgressive;
+  if (tear.model == TearingModel::kThreshold) {
+    r.read("max_force", tear.max_force, Range::non_negative());
+    r.read("max_strain", tear.max_strain, Range::non_negative());
+    if (tear.enabled && tear.max_force == 0.0 && tear.max_strain == 0.0)
+      r.fail("max_force",
+             "tearing is enabled but neither max_force nor max_strain is set (> 0) for the "
+             "threshold model");
+  } else {
+    // The strength defaults to the material's tear_warp / tear_weft (N/m).
+    double strength = 0.0;
+    r.read("strength", strength, Range::non_negative());
+    tear.strength_warp = strength > 0.0 ? strength : m.tear_warp;
+    tear.strength_weft = strength > 0.0 ? strength : m.tear_weft;
+    r.read("strength_warp", tear.strength_warp, Range::non_negative());
+    r.read("strength_weft", tear.strength_weft, Range::non_negative());
+    r.read("max_per_step", tear.max_per_step, Range::closed(1, 1e9));
+    r.read("crack_speed", tear.crack_speed, Range::non_negative());
+    for (const char* key : {"max_force", "max_strain"})
+      if (r.has(key))
+        r.fail(key,
+               "belongs to tearing.model = \"threshold\"; the progressive model reads "
+               "strength (N/m)");
+    if (tear.enabled && !(tear.strength_warp > 0.0 && tear.strength_weft > 0.0))
+      r.fail("strength",
+             "progressive tearing needs a strength in N/m: tearing.strength (or strength_warp "
+             "and strength_weft), or the material's tear_warp and tear_weft");
+  }
   r.finish();
+}
+
+CutSettings read_cut(const toml::table& t, const std::string& section, const std::string& source) {
+  CutSettings c;
+  TableReader r(t, section, source);
+  for (const char* key : {"from", "to"})
+    if (!r.has(key))
+      r.fail(key, "missing; a cut runs from = [x, y, z] to = [x, y, z] (m, at rest)");
+  r.read("from", c.from);
+  r.read("to", c.to);
+  r.read("time", c.time, Range::non_negative());
+  if ((c.to - c.from).norm() == 0.0) r.fail("to", "the cut has zero length (to = from)");
+  r.finish();
+  return c;
 }
 
 void read_output(const toml::table& t, const std::string& source, OutputSettings& o) {
@@ -380,7 +423,10 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   for (std::size_t i = 0; i < motions.size(); ++i)
     s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
   if (root.contains("tearing"))
-    read_tearing(section_table(root, "tearing", source), source, s.tearing);
+    read_tearing(section_table(root, "tearing", source), source, s.material, s.tearing);
+  const auto cuts = table_array(root, "cut", source);
+  for (std::size_t i = 0; i < cuts.size(); ++i)
+    s.cuts.push_back(read_cut(*cuts[i], fmt::format("cut[{}]", i), source));
   read_output(section_table(root, "output", source), source, s.output);
   check_inextensible(root, s);
   return s;

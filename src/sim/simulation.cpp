@@ -6,6 +6,8 @@
 #include "model/angle_spring.h"
 #include "model/dihedral.h"
 #include "solvers/solver.h"
+#include "tearing/progressive.h"
+#include "tearing/split.h"
 #include "tearing/threshold.h"
 
 #include <fmt/format.h>
@@ -40,7 +42,8 @@ Simulation::Simulation(Settings settings)
   context_->cg_tolerance = settings_.simulation.cg_tolerance;
   context_->cg_max_iterations = settings_.simulation.cg_max_iterations;
   context_->iterations = settings_.simulation.iterations;
-  context_->need_spring_lengths = settings_.tearing.enabled;
+  context_->need_spring_lengths =
+      settings_.tearing.enabled && settings_.tearing.model == TearingModel::kThreshold;
   solver_->prepare(model_, *context_);
   driven_.assign(model_.particle_count, 0);
   for (std::int32_t p : model_.pinned) state_.inv_mass[p] = 0.0;
@@ -54,6 +57,13 @@ Simulation::Simulation(Settings settings)
   double fastest = 0.0;
   for (const Model::Motion& m : model_.motions) fastest = std::max(fastest, m.velocity.norm());
   const double g = settings_.simulation.gravity.norm();
+  const bool progressive =
+      settings_.tearing.enabled && settings_.tearing.model == TearingModel::kProgressive;
+  if (progressive || !settings_.cuts.empty())
+    splitter_ = std::make_unique<detail::Splitter>(model_);
+  if (progressive) progressive_ = std::make_unique<detail::ProgressiveTearing>(model_, settings_);
+  std::stable_sort(settings_.cuts.begin(), settings_.cuts.end(),
+                   [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
   energy_limit_ = 1e3 * model_.total_mass * (g * (2.0 * extent + 10.0) + fastest * fastest + 1.0);
 }
 
@@ -95,18 +105,46 @@ void Simulation::stage_collide() {
 
 void Simulation::stage_tear() {
   if (!settings_.tearing.enabled) return;
-  detail::tear_threshold(settings_.tearing, model_, context_->spring_length,
-                         context_->spring_tension, state_);
+  if (!progressive_) {
+    detail::tear_threshold(settings_.tearing, model_, context_->spring_length,
+                           context_->spring_tension, state_);
+    return;
+  }
+  progressive_->select(model_, state_, *splitter_, settings_.simulation.dt(), tear_slots_,
+                       tear_loads_);
+  if (!tear_slots_.empty()) apply_cuts(tear_slots_, tear_loads_);
+}
+
+// Cuts the slots, splits the mesh and re-bakes what the solver keeps per particle or element.
+void Simulation::apply_cuts(const std::vector<std::int32_t>& slots,
+                            const std::vector<double>& loads) {
+  if (!splitter_->cut(model_, state_, slots, loads, state_.time, frame_ + 1, tears_)) return;
+  context_->allocate(model_);
+  solver_->prepare(model_, *context_);
+  driven_.resize(model_.particle_count, 0);
+}
+
+std::size_t Simulation::cut(const Vec3& from, const Vec3& to, bool at_rest) {
+  if (!splitter_) splitter_ = std::make_unique<detail::Splitter>(model_);
+  const std::vector<std::int32_t> slots = splitter_->path(model_, state_, from, to, at_rest);
+  const std::size_t before = tears_.size();
+  apply_cuts(slots, {});
+  return tears_.size() - before;
 }
 
 void Simulation::step() {
   const double dt = settings_.simulation.dt();
+  while (next_cut_ < settings_.cuts.size() &&
+         settings_.cuts[next_cut_].time <= state_.time + 0.5 * dt) {
+    const CutSettings& c = settings_.cuts[next_cut_++];
+    cut(c.from, c.to, true);
+  }
   stage_kinematics(state_.time, dt);
   solver_->advance(model_, state_, *context_);
   stage_collide();
-  stage_tear();
   ++steps_;
   state_.time = double(steps_) * dt;  // a product, not a running sum: no drift over long runs
+  stage_tear();
 }
 
 void Simulation::advance_frame() {
@@ -200,6 +238,8 @@ FrameStats Simulation::stats() const {
   f.elastic += bending_energy(model_.hinges, state_) + angle_energy(model_.angles, state_);
   f.total = f.kinetic + f.potential + f.elastic;
   f.broken_springs = state_.broken_count;
+  std::vector<std::int32_t> piece;
+  f.pieces = detail::count_pieces(model_, state_, piece);
   f.penetrations = count_penetrations();
   f.step_ms = last_frame_ms_;
   f.solver_iterations = context_->solver_iterations;

@@ -1,0 +1,82 @@
+// Cutting the cloth for real: mesh edges are cut, vertices whose triangle fan falls apart are
+// duplicated (their mass shared between the copies by area), and every element (spring, angle
+// spring, hinge) is re-attached to the side it lies on, shared between both sides when it runs
+// along the cut, or broken when it spans it.
+//
+// Each element has a support: the triangles it stands on (those holding two of its particles,
+// or for a two-particle element whose ends share no triangle, the pairs of neighbouring
+// triangles that hold one end each). After a cut, the support's triangles are grouped by the
+// edges still uncut between them. One group: the element moves to the copies of its particles in
+// that group. Several groups: each group that holds all the element's particles keeps a copy of
+// the element with the stiffness scaled by the group's share of the support's area (a spring
+// along the cut: each side keeps its half strip); if none does, the element spans the cut and
+// breaks. The triangle mesh stays a manifold with boundary: a vertex gets one copy per fan group.
+#pragma once
+
+#include <drape/model.h>
+#include <drape/simulation.h>
+#include <drape/state.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace drape::detail {
+
+using TearRecord = TearEvent;
+
+// Connected pieces of the cloth: particles joined by a triangle or by an element that holds.
+// Fills each particle's piece, numbered in the order of the pieces' lowest particles; returns
+// the count.
+std::size_t count_pieces(const Model& model, const State& state, std::vector<std::int32_t>& of);
+
+class Splitter {
+ public:
+  explicit Splitter(const Model& model);
+
+  // Triangle slot 3 t + e is the edge from triangles[3t+e] to triangles[3t+(e+1)%3]; its twin
+  // is the same edge in the neighbouring triangle, -1 on the border or once cut.
+  std::int32_t twin(std::size_t slot) const { return cut_[slot] ? -1 : twin_[slot]; }
+  std::size_t slot_count() const { return twin_.size(); }
+  // Whether particle p is on the cloth's border or on a crack's faces.
+  bool on_border(std::int32_t p) const { return border_[std::size_t(p)] != 0; }
+  // The particle a split particle came from (itself for an original one).
+  std::int32_t origin(std::int32_t p) const { return origin_[std::size_t(p)]; }
+
+  // Cuts the given interior slots (each with its twin) and splits the mesh there. Appends one
+  // record per slot (time, frame, load and force filled by the caller's values). Returns true
+  // if particles or elements changed, so that solvers must re-bake.
+  bool cut(Model& model, State& state, const std::vector<std::int32_t>& slots,
+           const std::vector<double>& loads, double time, int frame, std::vector<TearRecord>& log);
+
+  // The interior uncut edges that follow the segment from -> to: the cheapest path on the mesh
+  // between the particles nearest to each end (at rest if `at_rest`, else where they are now),
+  // an edge costing its length plus 4 times its midpoint's distance from the segment.
+  std::vector<std::int32_t> path(const Model& model, const State& state, const Vec3& from,
+                                 const Vec3& to, bool at_rest) const;
+
+ private:
+  struct Ref {
+    std::uint8_t kind;  // 0 spring, 1 angle spring, 2 hinge
+    std::int32_t index;
+    bool operator<(const Ref& o) const { return kind != o.kind ? kind < o.kind : index < o.index; }
+    bool operator==(const Ref& o) const { return kind == o.kind && index == o.index; }
+  };
+  int arity(const Model& m, std::uint8_t kind) const { return kind == 0 ? 2 : kind == 1 ? 3 : 4; }
+  std::int32_t* particles(Model& m, Ref r, int j) const;
+  void support_of(const Model& m, Ref r, std::vector<std::int32_t>& out) const;
+  void add_support(Ref r, std::vector<std::int32_t> triangles);
+  void split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty);
+  void settle_element(Model& m, State& s, Ref r);
+  void update_border(const Model& m, std::int32_t p);
+
+  std::vector<std::int32_t> twin_;                     // per slot, at bake
+  std::vector<std::uint8_t> cut_;                      // per slot
+  std::vector<double> area_;                           // per triangle, rest area
+  std::vector<std::int32_t> origin_;                   // per particle
+  std::vector<std::uint8_t> border_;                   // per particle: on a border or crack face
+  std::vector<std::vector<std::int32_t>> fan_;         // per particle: its triangles now
+  std::vector<std::vector<std::int32_t>> support_[3];  // per element of each kind
+  std::vector<std::vector<Ref>> users_;                // per triangle: elements it supports
+};
+
+}  // namespace drape::detail
