@@ -80,7 +80,19 @@ TEST(SceneErrors, InconsistentValues) {
             std::string::npos);
   EXPECT_NE(scene_error("[cloth]\nu_axis = [1, 0, 0]\nv_axis = [1, 1, 0]\n").find("perpendicular"),
             std::string::npos);
-  EXPECT_NE(scene_error("[tearing]\nenabled = true\n").find("neither max_force nor max_strain"),
+  EXPECT_NE(
+      scene_error("[tearing]\nmodel = \"threshold\"\n").find("neither max_force nor max_strain"),
+      std::string::npos);
+  EXPECT_NE(scene_error("[tearing]\nenabled = true\n").find("needs a strength in N/m"),
+            std::string::npos);
+  EXPECT_NE(scene_error("[tearing]\nmodel = \"progressive\"\nstrength = 50\nmax_force = 1\n")
+                .find("belongs to tearing.model = \"threshold\""),
+            std::string::npos);
+  EXPECT_NE(scene_error("[tearing]\nstrength = 50\nmax_per_step = 0\n").find("max_per_step"),
+            std::string::npos);
+  EXPECT_NE(scene_error("[[cut]]\nfrom = [0, 0, 0]\n").find("cut[0].to: missing"),
+            std::string::npos);
+  EXPECT_NE(scene_error("[[cut]]\nfrom = [0, 0, 0]\nto = [0, 0, 0]\n").find("zero length"),
             std::string::npos);
   EXPECT_NE(scene_error("[cloth]\ngravity = [0, 0]\n").find("unknown key"), std::string::npos);
   EXPECT_NE(scene_error("[simulation]\ngravity = [0, 0]\n").find("array of 3 numbers"),

@@ -176,17 +176,29 @@ thickness = 0.005
   }
 }
 
-TEST(Tearing, TearSceneBreaksSprings) {
-  Simulation sim(load_scene("tear", {{"cloth.grid", "[35, 35]"}, {"simulation.substeps", "40"}}));
+// The report's rule on the tear scene: its [tearing] section swapped for a force threshold.
+Settings threshold_tear(std::vector<Override> more) {
+  std::vector<Override> o = {{"cloth.grid", "[35, 35]"}, {"simulation.substeps", "40"}};
+  o.insert(o.end(), more.begin(), more.end());
+  return load_scene_text(
+      "[simulation]\nduration = 3.0\nfps = 60\nsubsteps = 80\n"
+      "[cloth]\ngrid = [70, 70]\nsize = [1.0, 1.0]\ncenter = [0.0, 1.5, 0.0]\n"
+      "u_axis = [1.0, 0.0, 0.0]\nv_axis = [0.0, -1.0, 0.0]\n[material]\ndrag = 0.1\n"
+      "[[pin]]\nselect = \"edge:top\"\n"
+      "[[motion]]\nselect = \"edge:bottom\"\ndirection = [0.0, -1.0, 0.0]\nspeed = 0.25\n"
+      "start = 0.2\nend = 2.0\n[tearing]\nmax_force = 1.0\n",
+      "threshold-tear.toml", "threshold-tear", "", o);
+}
+
+TEST(Tearing, ThresholdRuleBreaksSprings) {
+  Simulation sim(threshold_tear({}));
   run_frames(sim, sim.settings().simulation.frame_count());
   EXPECT_GT(sim.stats().broken_springs, 100u);
   EXPECT_LT(intact_triangle_count(sim.model(), sim.state()), sim.model().triangles.size() / 3);
 }
 
 TEST(Tearing, HugeThresholdBreaksNone) {
-  Simulation sim(load_scene(
-      "tear",
-      {{"cloth.grid", "[35, 35]"}, {"simulation.substeps", "40"}, {"tearing.max_force", "1e9"}}));
+  Simulation sim(threshold_tear({{"tearing.max_force", "1e9"}}));
   double max_strain = 0.0;
   for (int f = 0; f < sim.settings().simulation.frame_count(); ++f) {
     sim.advance_frame();

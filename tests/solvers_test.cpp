@@ -151,10 +151,15 @@ TEST(Xpbd, InfiniteStiffnessNeedsXpbdAndReportsConstraintForces) {
   EXPECT_TRUE(std::isfinite(sim.stats().total));
 }
 
+// XPBD's constraint forces drive the threshold rule (its springs have no force of their own).
 TEST(Xpbd, TearsUnderItsConstraintForces) {
-  Simulation sim(load_scene(
-      "tear",
-      {{"cloth.grid", "[35, 35]"}, {"simulation.solver", "xpbd"}, {"simulation.substeps", "20"}}));
+  Simulation sim(load_scene_text(
+      "[simulation]\nduration = 3.0\nsolver = \"xpbd\"\nsubsteps = 20\n"
+      "[cloth]\ngrid = [35, 35]\ncenter = [0.0, 1.5, 0.0]\nv_axis = [0.0, -1.0, 0.0]\n"
+      "[material]\ndrag = 0.1\n[[pin]]\nselect = \"edge:top\"\n"
+      "[[motion]]\nselect = \"edge:bottom\"\ndirection = [0.0, -1.0, 0.0]\nspeed = 0.25\n"
+      "start = 0.2\nend = 2.0\n[tearing]\nmax_force = 1.0\n",
+      "xpbd-tear.toml", "xpbd-tear", ""));
   for (int f = 0; f < sim.settings().simulation.frame_count(); ++f) sim.advance_frame();
   EXPECT_GT(sim.stats().broken_springs, 100u);
 }

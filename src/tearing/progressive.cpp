@@ -17,6 +17,8 @@ ProgressiveTearing::ProgressiveTearing(const Model& m, const Settings& settings)
   rest_.resize(tris);
   sigma_.assign(3 * tris, 0.0);
   damage_.assign(m.triangles.size(), 0.0);
+  sigma1_of_.assign(m.triangles.size(), 0.0);
+  stamp_of_.assign(m.triangles.size(), 0);
   const Vec3 warp = settings.cloth.u_axis;
   auto rest = [&m](std::int32_t i) { return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]); };
   for (std::size_t t = 0; t < tris; ++t) {
@@ -58,12 +60,6 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     sigma_[3 * t + 1] = stretch_weft_ * evv;
     sigma_[3 * t + 2] = shear_ * 2.0 * euv;
   }
-  auto traction = [this](std::size_t slot) {
-    const std::size_t t = slot / 3;
-    const double* n = rest_[t].n[slot % 3];
-    const double* sg = &sigma_[3 * t];
-    return sg[0] * n[0] * n[0] + sg[1] * n[1] * n[1] + 2.0 * sg[2] * n[0] * n[1];
-  };
   // Would cutting this edge cut off a scrap of fewer than kScrap triangles on the slot's side?
   // (A bounded flood fill over the uncut edges, the edge itself taken as cut.)
   constexpr std::size_t kScrap = 8;
@@ -80,44 +76,78 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
   };
   candidates_.clear();
   peak_ = 0.0;
-  candidates_.clear();
-  peak_ = 0.0;
-  for (std::size_t slot = 0; slot < damage_.size(); ++slot) {
-    const std::int32_t tw = splitter.twin(slot);
-    if (tw < 0 || std::size_t(tw) < slot) continue;
-    const double load = 0.5 * (traction(slot) + traction(std::size_t(tw)));
-    const double* n = rest_[slot / 3].n[slot % 3];
-    const double strength = strength_warp_ * n[0] * n[0] + strength_weft_ * n[1] * n[1];
-    const double ratio = load / strength;
+  ++stamp_;
+  for (std::size_t p = 0; p < m.particle_count; ++p) {
+    if (!splitter.may_grow(std::int32_t(p))) continue;
+    // The stress at the particle: its triangles' stresses, weighted by area.
+    double suu = 0.0, svv = 0.0, suv = 0.0, area = 0.0;
+    for (std::int32_t t : splitter.fan(std::int32_t(p))) {
+      const double a = splitter.rest_area(t);
+      suu += a * sigma_[3 * std::size_t(t)], svv += a * sigma_[3 * std::size_t(t) + 1];
+      suv += a * sigma_[3 * std::size_t(t) + 2], area += a;
+    }
+    if (!(area > 0.0)) continue;
+    suu /= area, svv /= area, suv /= area;
+    const double mean = 0.5 * (suu + svv), radius = std::hypot(0.5 * (suu - svv), suv);
+    const double sigma1 = mean + radius;
+    if (!(sigma1 > 0.0)) continue;
+    const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);
+    const double du = std::cos(angle), dv = std::sin(angle);  // sigma_1's direction
+    const double ratio = sigma1 / (strength_warp_ * du * du + strength_weft_ * dv * dv);
     peak_ = std::max(peak_, ratio);
     if (ratio <= 1.0) continue;
-    // A crack grows from the border or from a crack's faces: an edge tears only if one of its
-    // ends is there, so each tip advances at most one edge per l / v.
-    const std::int32_t a = m.triangles[slot], b = m.triangles[slot - slot % 3 + (slot % 3 + 1) % 3];
-    // A crack runs across the largest principal stress: the edge's normal must lie within 30
-    // degrees of it, or a tip would also send cracks off sideways wherever the tension across
-    // an oblique edge passes the strength.
-    {
-      const double* sa = &sigma_[3 * (slot / 3)];
-      const double* sb = &sigma_[3 * (std::size_t(tw) / 3)];
-      const double suu = 0.5 * (sa[0] + sb[0]), svv = 0.5 * (sa[1] + sb[1]),
-                   suv = 0.5 * (sa[2] + sb[2]);
-      const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);  // of sigma_1
-      const double along = n[0] * std::cos(angle) + n[1] * std::sin(angle);
-      if (along * along < 0.75) continue;
+    // The edge from p that runs most nearly across sigma_1 (its normal within 40 degrees of
+    // it): the crack grows perpendicular to the largest principal stress, one edge at a time
+    // from each tip. A border particle whose interior edges all run along sigma_1 (a clamped
+    // edge pulled straight) starts no crack.
+    // A tip grows forward, away from the crack that reached it (its cut edges' far ends).
+    auto rest = [&m](std::int32_t i) { return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]); };
+    Vec3 forward = Vec3::Zero();
+    for (std::int32_t t : splitter.fan(std::int32_t(p)))
+      for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
+        const std::int32_t a = m.triangles[slot], b = m.triangles[slot - slot % 3 + (slot + 1) % 3];
+        if (splitter.is_cut(slot) && (a == std::int32_t(p) || b == std::int32_t(p)))
+          forward += rest(std::int32_t(p)) - rest(a == std::int32_t(p) ? b : a);
+      }
+    std::size_t best = SIZE_MAX;
+    double best_along = 0.587;  // cos^2 40 degrees
+    for (std::int32_t t : splitter.fan(std::int32_t(p)))
+      for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
+        const std::int32_t tw = splitter.twin(slot);
+        const std::int32_t a = m.triangles[slot], b = m.triangles[slot - slot % 3 + (slot + 1) % 3];
+        if (tw < 0 || (a != std::int32_t(p) && b != std::int32_t(p))) continue;
+        const double* n = rest_[slot / 3].n[slot % 3];
+        const double along = std::pow(n[0] * du + n[1] * dv, 2);
+        const std::size_t key = std::min(slot, std::size_t(tw));
+        const std::int32_t other = a == std::int32_t(p) ? b : a;
+        if (forward.dot(rest(other) - rest(std::int32_t(p))) < 0.0) continue;
+        if (along > best_along || (along == best_along && key < best)) {
+          // Never an edge whose cut would cut off a scrap of a few triangles: a crack that
+          // reaches a border or another crack is fine, shredding its faces into cells is not.
+          if (scrap(slot, std::size_t(tw)) || scrap(std::size_t(tw), slot)) continue;
+          best_along = along, best = key;
+        }
+      }
+    if (best == SIZE_MAX || stamp_of_[best] == stamp_)
+      continue;  // none, or counted from its other end
+    stamp_of_[best] = stamp_;
+    // Damage grows at (v / l) min(1, (ratio - 1) / 0.1): a tip loaded 10% over the strength or
+    // more crosses an edge of length l in l / v, so the crack runs at v at any resolution
+    // (however sharp the grid resolves the stress at its tip).
+    // A crack that starts from the border counts l as kStartLength whatever the grid, so that
+    // the delay before it starts, and so the load at which the sheet starts to tear, does not
+    // depend on the resolution.
+    constexpr double kStartLength = 0.01;  // m
+    double& damage = damage_[best];
+    const double length =
+        splitter.on_cloth_border(std::int32_t(p)) ? kStartLength : rest_[best / 3].length[best % 3];
+    damage = crack_speed_ > 0.0
+                 ? damage + dt * crack_speed_ / length * std::min(1.0, (ratio - 1.0) / 0.1)
+                 : 1.0;
+    if (damage >= 1.0) {
+      candidates_.push_back({ratio, std::int32_t(best)});
+      sigma1_of_[best] = sigma1;
     }
-    const bool border_a = splitter.on_border(a), border_b = splitter.on_border(b);
-    if (!border_a && !border_b) continue;
-    // An edge between two border particles (two tips meeting, or a crack reaching the other
-    // side) may tear, unless that would cut off a scrap of a few triangles: a crack that
-    // branches next to its own faces would otherwise shred them into single cells.
-    if (border_a && border_b && (scrap(slot, std::size_t(tw)) || scrap(std::size_t(tw), slot)))
-      continue;
-    double& damage = damage_[slot];
-    damage = crack_speed_ > 0.0 ? damage + dt * crack_speed_ / rest_[slot / 3].length[slot % 3] *
-                                               (1.0 - 1.0 / ratio)
-                                : 1.0;
-    if (damage >= 1.0) candidates_.push_back({ratio, std::int32_t(slot)});
   }
   // Most overloaded first; equal ratios by slot, so the order never depends on anything else.
   const std::size_t take = std::min(candidates_.size(), std::size_t(max_per_step_));
@@ -126,11 +156,8 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
                       return a.first != b.first ? a.first > b.first : a.second < b.second;
                     });
   for (std::size_t i = 0; i < take; ++i) {
-    const auto slot = std::size_t(candidates_[i].second);
-    const double* n = rest_[slot / 3].n[slot % 3];
-    slots.push_back(std::int32_t(slot));
-    loads.push_back(candidates_[i].first *
-                    (strength_warp_ * n[0] * n[0] + strength_weft_ * n[1] * n[1]));
+    slots.push_back(candidates_[i].second);
+    loads.push_back(sigma1_of_[std::size_t(candidates_[i].second)]);
   }
 }
 

@@ -44,6 +44,9 @@ class ProgressiveTearing {
   std::vector<double> damage_;  // per slot (the lower slot of each edge)
   std::vector<std::pair<double, std::int32_t>> candidates_;
   std::vector<std::int32_t> scratch_;
+  std::vector<double> sigma1_of_;        // per slot: the stress that tore it
+  std::vector<std::uint32_t> stamp_of_;  // per slot: the select() that last looked at it
+  std::uint32_t stamp_ = 0;
   double stretch_warp_, stretch_weft_, shear_, strength_warp_, strength_weft_, crack_speed_;
   int max_per_step_;
   double peak_ = 0.0;

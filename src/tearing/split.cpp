@@ -65,7 +65,12 @@ Splitter::Splitter(const Model& m) {
     for (int j = 0; j < 3; ++j)
       fan_[std::size_t(m.triangles[3 * t + j])].push_back(std::int32_t(t));
   border_.assign(m.particle_count, 0);
-  for (std::size_t p = 0; p < m.particle_count; ++p) update_border(m, std::int32_t(p));
+  for (std::size_t slot = 0; slot < slots; ++slot)
+    if (twin_[slot] < 0)
+      border_[std::size_t(m.triangles[slot])] = border_[std::size_t(m.triangles[next_slot(slot)])] =
+          1;
+  split_.assign(m.particle_count, 0);
+  touched_.assign(m.particle_count, 0);
   users_.assign(tris, {});
   const std::size_t counts[3] = {m.springs.size(), m.angles.size(), m.hinges.size()};
   std::vector<std::int32_t> support;
@@ -73,18 +78,6 @@ Splitter::Splitter(const Model& m) {
     for (std::size_t k = 0; k < counts[kind]; ++k) {
       support_of(m, {kind, std::int32_t(k)}, support);
       add_support({kind, std::int32_t(k)}, support);
-    }
-}
-
-void Splitter::update_border(const Model& m, std::int32_t p) {
-  const auto k = std::size_t(p);
-  if (k >= border_.size()) border_.resize(k + 1, 0);
-  border_[k] = 0;
-  for (std::int32_t t : fan_[k])
-    for (int e = 0; e < 3; ++e) {
-      const std::size_t slot = 3 * std::size_t(t) + std::size_t(e);
-      if ((m.triangles[slot] == p || m.triangles[next_slot(slot)] == p) && twin(slot) < 0)
-        border_[k] = 1;
     }
 }
 
@@ -184,6 +177,8 @@ void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std:
       if (std::find(motion.particles.begin(), motion.particles.end(), v) != motion.particles.end())
         motion.particles.push_back(q);
     origin_.push_back(origin_[sv]);
+    touched_.push_back(1);
+    split_[std::size_t(origin_[sv])] = 1;
     for (std::int32_t t : groups[k]) {
       for (int j = 0; j < 3; ++j)
         if (m.triangles[3 * std::size_t(t) + j] == v) m.triangles[3 * std::size_t(t) + j] = q;
@@ -364,10 +359,8 @@ bool Splitter::cut(Model& m, State& s, const std::vector<std::int32_t>& slots,
   if (vertices.empty()) return false;
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  for (std::int32_t v : vertices) touched_[std::size_t(v)] = 1;
   for (std::int32_t v : vertices) split_vertex(m, s, v, dirty);
-  for (std::size_t t = 0; t < dirty.size(); ++t)
-    if (dirty[t])
-      for (int j = 0; j < 3; ++j) update_border(m, m.triangles[3 * t + std::size_t(j)]);
   std::vector<Ref> touched;
   for (std::size_t t = 0; t < dirty.size(); ++t)
     if (dirty[t]) touched.insert(touched.end(), users_[t].begin(), users_[t].end());

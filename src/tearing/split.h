@@ -37,8 +37,21 @@ class Splitter {
   // is the same edge in the neighbouring triangle, -1 on the border or once cut.
   std::int32_t twin(std::size_t slot) const { return cut_[slot] ? -1 : twin_[slot]; }
   std::size_t slot_count() const { return twin_.size(); }
-  // Whether particle p is on the cloth's border or on a crack's faces.
-  bool on_border(std::int32_t p) const { return border_[std::size_t(p)] != 0; }
+  bool is_cut(std::size_t slot) const { return cut_[slot] != 0; }
+  // Whether a crack may grow from particle p: it lies on the cloth's border as baked, or it is a
+  // crack's tip (a cut edge ends there but its fan is still whole). A crack's faces may not
+  // start new cracks, or a tip would send a second crack beside the first.
+  bool may_grow(std::int32_t p) const {
+    const std::int32_t o = origin_[std::size_t(p)];
+    return border_[std::size_t(o)] || (touched_[std::size_t(p)] && !split_[std::size_t(o)]);
+  }
+  // Whether particle p lies on the cloth's border as baked (and is no crack tip).
+  bool on_cloth_border(std::int32_t p) const {
+    return border_[std::size_t(origin_[std::size_t(p)])] != 0;
+  }
+  // The triangles around particle p now, and a triangle's rest area.
+  const std::vector<std::int32_t>& fan(std::int32_t p) const { return fan_[std::size_t(p)]; }
+  double rest_area(std::int32_t t) const { return area_[std::size_t(t)]; }
   // The particle a split particle came from (itself for an original one).
   std::int32_t origin(std::int32_t p) const { return origin_[std::size_t(p)]; }
 
@@ -67,14 +80,15 @@ class Splitter {
   void add_support(Ref r, std::vector<std::int32_t> triangles);
   void split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty);
   void settle_element(Model& m, State& s, Ref r);
-  void update_border(const Model& m, std::int32_t p);
 
-  std::vector<std::int32_t> twin_;                     // per slot, at bake
-  std::vector<std::uint8_t> cut_;                      // per slot
-  std::vector<double> area_;                           // per triangle, rest area
-  std::vector<std::int32_t> origin_;                   // per particle
-  std::vector<std::uint8_t> border_;                   // per particle: on a border or crack face
-  std::vector<std::vector<std::int32_t>> fan_;         // per particle: its triangles now
+  std::vector<std::int32_t> twin_;              // per slot, at bake
+  std::vector<std::uint8_t> cut_;               // per slot
+  std::vector<double> area_;                    // per triangle, rest area
+  std::vector<std::int32_t> origin_;            // per particle
+  std::vector<std::uint8_t> border_;            // per original particle: on the border as baked
+  std::vector<std::uint8_t> split_;             // per original particle: has copies
+  std::vector<std::uint8_t> touched_;           // per particle: a cut edge ends there
+  std::vector<std::vector<std::int32_t>> fan_;  // per particle: its triangles now
   std::vector<std::vector<std::int32_t>> support_[3];  // per element of each kind
   std::vector<std::vector<Ref>> users_;                // per triangle: elements it supports
 };
