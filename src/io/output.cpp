@@ -83,7 +83,7 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
 
 const char* StatsWriter::header() {
   return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,pieces,"
-         "penetrations,solver_iterations,solver_residual,step_ms";
+         "penetrations,cg_iterations,cg_residual,step_ms";
 }
 
 StatsWriter::StatsWriter(const std::string& path) : path_(path) {
