@@ -120,8 +120,8 @@ TEST(Tearing, NotchTearStartsAtTheTip) {
 }
 
 // The tearing load per unit width: the tension across the sheet's mid-height when the first
-// edge tears, on the tear scene at three resolutions (and the peak tension, returned too). The
-// strength is in N/m, so the load at which the sheet starts to tear must not depend on the grid.
+// edge tears and at its peak, on the tear scene at three resolutions. The strength is in N/m, so
+// neither may depend on the grid.
 struct Loads {
   double onset = 0.0, peak = 0.0;  // N/m
 };
@@ -161,9 +161,9 @@ TEST(Tearing, LoadPerWidthDoesNotDependOnTheGrid) {
   for (std::size_t i = 0; i < loads.size(); ++i) {
     EXPECT_NEAR(loads[i].onset / strength, 1.0, 0.1) << sizes[i];
     EXPECT_NEAR(loads[i].onset / loads[0].onset, 1.0, 0.15) << sizes[i] << " against " << sizes[0];
-    // The peak comes while the crack runs and the pull goes on; coarse grids resolve the
-    // stress at a crack tip less sharply and need more load to drive it (docs/validation.md).
+    // The peak comes while the crack runs and the pull goes on.
     EXPECT_GE(loads[i].peak, loads[i].onset) << sizes[i];
+    EXPECT_NEAR(loads[i].peak / loads[0].peak, 1.0, 0.15) << sizes[i] << " against " << sizes[0];
     EXPECT_LT(loads[i].peak / strength, 1.4) << sizes[i];
   }
 }
