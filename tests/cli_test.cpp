@@ -42,6 +42,31 @@ TEST(Cli, RunWritesFramesAndStats) {
   EXPECT_NE(obj.find("\nvt "), std::string::npos);
 }
 
+// A cut run writes tears.csv, and its OBJ frames hold the copies the split made: more vertices
+// than the grid, the same faces.
+TEST(Cli, CutRunWritesTheTearLogAndSplitFrames) {
+  const std::string dir = scratch_dir("cli_tears");
+  const CliResult r = run_cli(fmt::format(
+      "run rip --frames 3 --set cloth.grid=[11,11] --set simulation.substeps=20 --out {} -q", dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string tears = read_file(dir + "/tears.csv");
+  EXPECT_EQ(tears.substr(0, tears.find('\n')), TearWriter::header());
+  EXPECT_GE(std::count(tears.begin(), tears.end(), '\n'), 3);  // the nick: a few edges
+  const std::string first = read_file(dir + "/frame_0000.obj"),
+                    last = read_file(dir + "/frame_0003.obj");
+  auto count = [](const std::string& obj, const char* prefix) {
+    std::size_t n = 0;
+    for (std::size_t at = obj.find(prefix); at != std::string::npos; at = obj.find(prefix, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count(first, "\nv "), 121u);
+  EXPECT_GT(count(last, "\nv "), 121u);
+  EXPECT_EQ(count(last, "\nf "), count(first, "\nf "));
+  const std::string stats = read_file(dir + "/stats.csv");
+  EXPECT_NE(stats.find("pieces"), std::string::npos);
+}
+
 TEST(Cli, RefusesANonEmptyFolderUnlessForced) {
   const std::string dir = scratch_dir("cli_force");
   { std::ofstream(dir + "/notes.txt") << "mine"; }

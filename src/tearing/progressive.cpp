@@ -12,7 +12,8 @@ ProgressiveTearing::ProgressiveTearing(const Model& m, const Settings& settings)
       strength_warp_(settings.tearing.strength_warp),
       strength_weft_(settings.tearing.strength_weft),
       crack_speed_(settings.tearing.crack_speed),
-      max_per_step_(settings.tearing.max_per_step) {
+      max_per_step_(settings.tearing.max_per_step),
+      threads_(settings.simulation.threads) {
   const std::size_t tris = m.triangles.size() / 3;
   rest_.resize(tris);
   sigma_.assign(3 * tris, 0.0);
@@ -46,9 +47,12 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
                                 std::vector<std::int32_t>& slots, std::vector<double>& loads) {
   slots.clear();
   loads.clear();
-  const std::size_t tris = rest_.size();
-  for (std::size_t t = 0; t < tris; ++t) {
-    const std::int32_t* v = &m.triangles[3 * t];
+  const std::ptrdiff_t tris = std::ptrdiff_t(rest_.size());
+  // Each triangle writes its own stress: no two threads share a slot, any thread count gives
+  // the same bits.
+#pragma omp parallel for schedule(static) num_threads(threads_) if (std::size_t(tris) > kGrain)
+  for (std::ptrdiff_t t = 0; t < tris; ++t) {
+    const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
     const Vec3 x0(s.x[v[0]], s.y[v[0]], s.z[v[0]]);
     const Vec3 d1 = Vec3(s.x[v[1]], s.y[v[1]], s.z[v[1]]) - x0,
                d2 = Vec3(s.x[v[2]], s.y[v[2]], s.z[v[2]]) - x0;
@@ -56,9 +60,9 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     const Vec3 fu = d1 * inv[0] + d2 * inv[2], fv = d1 * inv[1] + d2 * inv[3];  // F's columns
     const double euu = 0.5 * (fu.squaredNorm() - 1.0), evv = 0.5 * (fv.squaredNorm() - 1.0),
                  euv = 0.5 * fu.dot(fv);
-    sigma_[3 * t] = stretch_warp_ * euu;
-    sigma_[3 * t + 1] = stretch_weft_ * evv;
-    sigma_[3 * t + 2] = shear_ * 2.0 * euv;
+    sigma_[3 * std::size_t(t)] = stretch_warp_ * euu;
+    sigma_[3 * std::size_t(t) + 1] = stretch_weft_ * evv;
+    sigma_[3 * std::size_t(t) + 2] = shear_ * 2.0 * euv;
   }
   // Would cutting this edge cut off a scrap of fewer than kScrap triangles on the slot's side?
   // (A bounded flood fill over the uncut edges, the edge itself taken as cut.)

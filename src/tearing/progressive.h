@@ -49,6 +49,8 @@ class ProgressiveTearing {
   std::uint32_t stamp_ = 0;
   double stretch_warp_, stretch_weft_, shear_, strength_warp_, strength_weft_, crack_speed_;
   int max_per_step_;
+  int threads_;                                // OpenMP threads, 0 = the runtime's default
+  static constexpr std::size_t kGrain = 2048;  // triangles below which one thread does it
   double peak_ = 0.0;
 };
 
