@@ -90,6 +90,10 @@ TEST(SceneErrors, InconsistentValues) {
             std::string::npos);
   EXPECT_NE(scene_error("[tearing]\nstrength = 50\nmax_per_step = 0\n").find("max_per_step"),
             std::string::npos);
+  EXPECT_NE(scene_error("[simulation]\nsolver = \"xpbd\"\n[material]\nstretch = inf\n"
+                        "[tearing]\nstrength = 50\n")
+                .find("must be finite"),
+            std::string::npos);
   EXPECT_NE(scene_error("[[cut]]\nfrom = [0, 0, 0]\n").find("cut[0].to: missing"),
             std::string::npos);
   EXPECT_NE(scene_error("[[cut]]\nfrom = [0, 0, 0]\nto = [0, 0, 0]\n").find("zero length"),

@@ -97,7 +97,10 @@ TEST(Tearing, RipEndsInExactlyTwoPieces) {
 // A notch cut into the left side: the first edge to tear (not counting the cut) lies within two
 // grid cells of the notch tip, in the rest configuration.
 TEST(Tearing, NotchTearStartsAtTheTip) {
-  Simulation sim(load_scene("notch"));
+  // The sanitizer build runs it on a coarser grid (the release build at the scene's 70 x 70).
+  std::vector<Override> o;
+  if (kSanitized) o = {{"cloth.grid", "[35, 35]"}, {"simulation.substeps", "40"}};
+  Simulation sim(load_scene("notch", o));
   const Settings& s = sim.settings();
   const Vec3 tip = s.cuts.front().to;
   const double cell = s.cloth.width / (s.cloth.nu - 1);
@@ -154,8 +157,8 @@ Loads tearing_load(int n) {
 
 TEST(Tearing, LoadPerWidthDoesNotDependOnTheGrid) {
   const double strength = load_scene("tear").tearing.strength_warp;
-  const std::vector<int> sizes =
-      kSanitized ? std::vector<int>{35, 70} : std::vector<int>{35, 70, 140};
+  if (kSanitized) GTEST_SKIP() << "three long runs: the release build checks them";
+  const std::vector<int> sizes = {35, 70, 140};
   std::vector<Loads> loads;
   for (int n : sizes) loads.push_back(tearing_load(n));
   for (std::size_t i = 0; i < loads.size(); ++i) {

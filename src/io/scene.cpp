@@ -295,6 +295,12 @@ void read_tearing(const toml::table& t, const std::string& source, const Materia
         r.fail(key,
                "belongs to tearing.model = \"threshold\"; the progressive model reads "
                "strength (N/m)");
+    if (tear.enabled &&
+        !(std::isfinite(m.stretch_warp) && std::isfinite(m.stretch_weft) && std::isfinite(m.shear)))
+      r.fail("model",
+             "progressive tearing reads the membrane's stress from its stretch and shear moduli, "
+             "which must be finite (not inf); use model = \"threshold\" with max_strain for "
+             "an inextensible cloth");
     if (tear.enabled && !(tear.strength_warp > 0.0 && tear.strength_weft > 0.0))
       r.fail("strength",
              "progressive tearing needs a strength in N/m: tearing.strength (or strength_warp "

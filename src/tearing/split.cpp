@@ -81,7 +81,7 @@ Splitter::Splitter(const Model& m) {
     }
 }
 
-std::int32_t* Splitter::particles(Model& m, Ref r, int j) const {
+std::int32_t* Splitter::particles(Model& m, Ref r, int j) {
   const auto k = std::size_t(r.index);
   if (r.kind == 0) return j == 0 ? &m.springs.a[k] : &m.springs.b[k];
   if (r.kind == 1) return j == 0 ? &m.angles.a[k] : j == 1 ? &m.angles.b[k] : &m.angles.c[k];
@@ -91,11 +91,17 @@ std::int32_t* Splitter::particles(Model& m, Ref r, int j) const {
                   : &m.hinges.d[k];
 }
 
-void Splitter::support_of(const Model& cm, Ref r, std::vector<std::int32_t>& out) const {
-  Model& m = const_cast<Model&>(cm);  // particles() reads only here
-  const int n = arity(m, r.kind);
+std::int32_t Splitter::particle(const Model& m, Ref r, int j) {
+  const auto k = std::size_t(r.index);
+  if (r.kind == 0) return j == 0 ? m.springs.a[k] : m.springs.b[k];
+  if (r.kind == 1) return j == 0 ? m.angles.a[k] : j == 1 ? m.angles.b[k] : m.angles.c[k];
+  return j == 0 ? m.hinges.a[k] : j == 1 ? m.hinges.b[k] : j == 2 ? m.hinges.c[k] : m.hinges.d[k];
+}
+
+void Splitter::support_of(const Model& m, Ref r, std::vector<std::int32_t>& out) const {
+  const int n = arity(r.kind);
   std::int32_t p[4];
-  for (int j = 0; j < n; ++j) p[j] = *particles(m, r, j);
+  for (int j = 0; j < n; ++j) p[j] = particle(m, r, j);
   auto holds = [&m](std::size_t t, std::int32_t q) {
     return m.triangles[3 * t] == q || m.triangles[3 * t + 1] == q || m.triangles[3 * t + 2] == q;
   };
@@ -210,7 +216,7 @@ void Splitter::settle_element(Model& m, State& s, Ref r) {
       const auto j = std::find(support.begin(), support.end(), tw / 3) - support.begin();
       if (std::size_t(j) < support.size()) g.join(std::int32_t(i), std::int32_t(j));
     }
-  const int n = arity(m, r.kind);
+  const int n = arity(r.kind);
   struct Side {
     std::vector<std::int32_t> triangles;
     double area = 0.0;
@@ -233,7 +239,7 @@ void Splitter::settle_element(Model& m, State& s, Ref r) {
   }
   for (Side& side : sides)
     for (int j = 0; j < n && side.covers; ++j) {
-      const std::int32_t o = origin_[std::size_t(*particles(m, r, j))];
+      const std::int32_t o = origin_[std::size_t(particle(m, r, j))];
       for (std::int32_t t : side.triangles)
         for (int c = 0; c < 3; ++c) {
           const std::int32_t q = m.triangles[3 * std::size_t(t) + c];

@@ -74,8 +74,9 @@ class Splitter {
     bool operator<(const Ref& o) const { return kind != o.kind ? kind < o.kind : index < o.index; }
     bool operator==(const Ref& o) const { return kind == o.kind && index == o.index; }
   };
-  int arity(const Model& m, std::uint8_t kind) const { return kind == 0 ? 2 : kind == 1 ? 3 : 4; }
-  std::int32_t* particles(Model& m, Ref r, int j) const;
+  static int arity(std::uint8_t kind) { return kind == 0 ? 2 : kind == 1 ? 3 : 4; }
+  static std::int32_t* particles(Model& m, Ref r, int j);
+  static std::int32_t particle(const Model& m, Ref r, int j);
   void support_of(const Model& m, Ref r, std::vector<std::int32_t>& out) const;
   void add_support(Ref r, std::vector<std::int32_t> triangles);
   void split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty);
