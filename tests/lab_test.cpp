@@ -36,13 +36,18 @@ TEST(Cantilever, ChordAngleAtGammaEightIsTheStandardsAndConverges) {
     const double error = std::abs(shape_at(8.0, segments).chord_angle - exact);
     EXPECT_LT(error, previous) << segments << " segments";
     previous = error;
-    if (segments == 40) EXPECT_LT(error, 1.0);
+    if (segments == 40) {
+      EXPECT_LT(error, 1.0);
+    }
   }
 }
 
 // The lab inverts the test: its bending length matches (B / (W g))^(1/3) for every material.
 TEST(Cantilever, LabBendingLengthMatchesEveryLibraryMaterial) {
-  for (const MaterialSettings& m : material_library()) {
+  // The sanitizer build checks three materials, warp only (the release build all, both ways).
+  const std::size_t count = kSanitized ? 3 : material_library().size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const MaterialSettings& m = material_library()[i];
     for (bool weft : {false, true}) {
       if (kSanitized && weft) continue;
       CantileverSetup setup;

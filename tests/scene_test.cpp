@@ -2,6 +2,7 @@
 #include "helpers.h"
 
 #include <gtest/gtest.h>
+#include <fstream>
 
 namespace drape::test {
 namespace {
@@ -183,6 +184,21 @@ TEST(SceneFiles, SelectAllOnAMeshClothIsCheap) {
       load_scene_text("[cloth]\nmesh = \"meshes/sphere.obj\"\n[[pin]]\nselect = \"all\"\n",
                       "m.toml", "m", DRAPE_SOURCE_DIR "/scenes");
   EXPECT_EQ(build_model(s).pinned.size(), 482u);
+}
+
+// A bare built-in name is the built-in scene, even beside a file of that name (the drape
+// binary in its build folder is called "drape"); a path or an extension names the file.
+TEST(SceneFiles, BareBuiltinNameWinsOverAFileOfThatName) {
+  const std::string dir = scratch_dir("bare_name");
+  {
+    std::ofstream(dir + "/hanging") << "\x7f"
+                                    << "ELF not a scene";
+  }
+  const auto here = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+  EXPECT_EQ(load_scene("hanging").source, "<built-in hanging>");
+  EXPECT_THROW(load_scene("./hanging"), Error);  // the file, which is no TOML
+  std::filesystem::current_path(here);
 }
 
 }  // namespace

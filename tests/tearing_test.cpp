@@ -173,13 +173,19 @@ TEST(Tearing, LoadPerWidthDoesNotDependOnTheGrid) {
 
 TEST(Tearing, TearLogIsBitIdenticalAcrossRuns) {
   auto run = [] {
-    Simulation sim(load_scene("rip", {{"simulation.duration", kSanitized ? "1.1" : "2.0"}}));
+    // The sanitizer build runs a coarser, shorter rip (the nick is then 5 edges).
+    const std::vector<Override> o = kSanitized
+                                        ? std::vector<Override>{{"cloth.grid", "[21, 21]"},
+                                                                {"simulation.substeps", "40"},
+                                                                {"simulation.duration", "1.5"}}
+                                        : std::vector<Override>{{"simulation.duration", "2.0"}};
+    Simulation sim(load_scene("rip", o));
     for (int f = 1; f <= sim.settings().simulation.frame_count(); ++f) sim.advance_frame();
     return sim.tears();
   };
   const std::vector<TearEvent> a = run(), b = run();
   ASSERT_EQ(a.size(), b.size());
-  ASSERT_GT(a.size(), kSanitized ? 10u : 20u);  // the 10-edge nick, and tears
+  ASSERT_GT(a.size(), kSanitized ? 6u : 20u);  // the nick, and tears
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].time, b[i].time);
     EXPECT_EQ(a[i].a, b[i].a);

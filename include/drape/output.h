@@ -18,34 +18,42 @@ void write_obj(const std::string& path, const Model& model, const State& state);
 // Faces whose edges all still hold a spring (the ones write_obj keeps).
 std::size_t intact_triangle_count(const Model& model, const State& state);
 
-// stats.csv, one row per frame, flushed after each row so a stopped run leaves a valid file.
-class StatsWriter {
+// A CSV file written row by row and flushed after each write, so that a stopped run leaves a
+// valid file. Throws Error(kIo) when it cannot be opened or written.
+class CsvFile {
  public:
-  explicit StatsWriter(const std::string& path);  // throws Error(kIo)
-  ~StatsWriter();
-  StatsWriter(const StatsWriter&) = delete;
-  StatsWriter& operator=(const StatsWriter&) = delete;
-  void write(const FrameStats& s);
-  static const char* header();
+  CsvFile(const std::string& path, const char* header);
+  ~CsvFile();
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  std::FILE* file() { return file_; }
+  void flush();  // after the rows of one write
 
  private:
   std::FILE* file_ = nullptr;
   std::string path_;
 };
 
-// tears.csv: one row per edge torn or cut (Simulation::tears()), flushed after each write.
+// stats.csv, one row per frame.
+class StatsWriter {
+ public:
+  explicit StatsWriter(const std::string& path) : csv_(path, header()) {}
+  void write(const FrameStats& s);
+  static const char* header();
+
+ private:
+  CsvFile csv_;
+};
+
+// tears.csv: one row per edge torn or cut (Simulation::tears()).
 class TearWriter {
  public:
-  explicit TearWriter(const std::string& path);  // throws Error(kIo)
-  ~TearWriter();
-  TearWriter(const TearWriter&) = delete;
-  TearWriter& operator=(const TearWriter&) = delete;
+  explicit TearWriter(const std::string& path) : csv_(path, header()) {}
   void write(const std::vector<TearEvent>& tears);  // the rows not written yet
   static const char* header();
 
  private:
-  std::FILE* file_ = nullptr;
-  std::string path_;
+  CsvFile csv_;
   std::size_t written_ = 0;
 };
 

@@ -86,52 +86,43 @@ const char* StatsWriter::header() {
          "penetrations,cg_iterations,cg_residual,step_ms";
 }
 
-StatsWriter::StatsWriter(const std::string& path) : path_(path) {
+CsvFile::CsvFile(const std::string& path, const char* header) : path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_)
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  fmt::print(file_, "{}\n", header());
-  std::fflush(file_);
+  fmt::print(file_, "{}\n", header);
+  flush();
 }
 
-StatsWriter::~StatsWriter() {
+CsvFile::~CsvFile() {
   if (file_) std::fclose(file_);
 }
 
-void StatsWriter::write(const FrameStats& s) {
-  fmt::print(file_, "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{:.3g},{:.3f}\n",
-             s.frame, s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain,
-             s.broken_springs, s.pieces, s.penetrations, s.solver_iterations, s.solver_residual,
-             s.step_ms);
+void CsvFile::flush() {
   if (std::fflush(file_) != 0)
     throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+}
+
+void StatsWriter::write(const FrameStats& s) {
+  fmt::print(csv_.file(),
+             "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{:.3g},{:.3f}\n", s.frame,
+             s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain, s.broken_springs,
+             s.pieces, s.penetrations, s.solver_iterations, s.solver_residual, s.step_ms);
+  csv_.flush();
 }
 
 const char* TearWriter::header() {
   return "time,frame,particle_a,particle_b,x,y,z,load,force,piece_a,piece_b";
 }
 
-TearWriter::TearWriter(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_)
-    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  fmt::print(file_, "{}\n", header());
-  std::fflush(file_);
-}
-
-TearWriter::~TearWriter() {
-  if (file_) std::fclose(file_);
-}
-
 void TearWriter::write(const std::vector<TearEvent>& tears) {
   for (; written_ < tears.size(); ++written_) {
     const TearEvent& t = tears[written_];
-    fmt::print(file_, "{:.6f},{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{}\n", t.time, t.frame,
-               t.a, t.b, t.position.x(), t.position.y(), t.position.z(), t.load, t.force, t.piece_a,
-               t.piece_b);
+    fmt::print(csv_.file(), "{:.6f},{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{}\n", t.time,
+               t.frame, t.a, t.b, t.position.x(), t.position.y(), t.position.z(), t.load, t.force,
+               t.piece_a, t.piece_b);
   }
-  if (std::fflush(file_) != 0)
-    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+  csv_.flush();
 }
 
 }  // namespace drape

@@ -441,7 +441,12 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
 Settings load_scene(const std::string& path_or_name, const std::vector<Override>& overrides) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::is_regular_file(path_or_name, ec)) {
+  // A bare built-in name ("drape", no folder, no extension) is the built-in scene even when a
+  // file of that name lies in the current folder (the drape binary itself, in its build folder).
+  const bool bare =
+      path_or_name.find('/') == std::string::npos && !fs::path(path_or_name).has_extension();
+  const auto* builtin = bare ? detail::find_embedded_asset(path_or_name + ".toml") : nullptr;
+  if (!builtin && fs::is_regular_file(path_or_name, ec)) {
     std::ifstream in(path_or_name, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
@@ -450,7 +455,7 @@ Settings load_scene(const std::string& path_or_name, const std::vector<Override>
     const std::string base = p.parent_path().empty() ? "." : p.parent_path().string();
     return load_scene_text(text.str(), path_or_name, p.stem().string(), base, overrides);
   }
-  if (const auto* asset = detail::find_embedded_asset(path_or_name + ".toml")) {
+  if (const auto* asset = builtin ? builtin : detail::find_embedded_asset(path_or_name + ".toml")) {
     const std::string_view text(reinterpret_cast<const char*>(asset->data), asset->size);
     return load_scene_text(text, fmt::format("<built-in {}>", path_or_name), path_or_name, "",
                            overrides);
