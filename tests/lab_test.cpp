@@ -45,9 +45,10 @@ TEST(Cantilever, ChordAngleAtGammaEightIsTheStandardsAndConverges) {
 // The lab inverts the test: its bending length matches (B / (W g))^(1/3) for every material.
 TEST(Cantilever, LabBendingLengthMatchesEveryLibraryMaterial) {
   // The sanitizer build checks three materials, warp only (the release build all, both ways).
-  const std::size_t count = kSanitized ? 3 : material_library().size();
+  const std::vector<MaterialSettings> library = material_library();
+  const std::size_t count = kSanitized ? 3 : library.size();
   for (std::size_t i = 0; i < count; ++i) {
-    const MaterialSettings& m = material_library()[i];
+    const MaterialSettings& m = library[i];
     for (bool weft : {false, true}) {
       if (kSanitized && weft) continue;
       CantileverSetup setup;
