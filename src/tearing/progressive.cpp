@@ -79,7 +79,6 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     return seen.size() < kScrap;
   };
   candidates_.clear();
-  peak_ = 0.0;
   ++stamp_;
   for (std::size_t p = 0; p < m.particle_count; ++p) {
     if (!splitter.may_grow(std::int32_t(p))) continue;
@@ -98,7 +97,6 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);
     const double du = std::cos(angle), dv = std::sin(angle);  // sigma_1's direction
     const double ratio = sigma1 / (strength_warp_ * du * du + strength_weft_ * dv * dv);
-    peak_ = std::max(peak_, ratio);
     if (ratio <= 1.0) continue;
     // The edge from p that runs most nearly across sigma_1 (its normal within 40 degrees of
     // it): the crack grows perpendicular to the largest principal stress, one edge at a time
@@ -109,7 +107,7 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     Vec3 forward = Vec3::Zero();
     for (std::int32_t t : splitter.fan(std::int32_t(p)))
       for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
-        const std::int32_t a = m.triangles[slot], b = m.triangles[slot - slot % 3 + (slot + 1) % 3];
+        const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
         if (splitter.is_cut(slot) && (a == std::int32_t(p) || b == std::int32_t(p)))
           forward += rest(std::int32_t(p)) - rest(a == std::int32_t(p) ? b : a);
       }
@@ -118,7 +116,7 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     for (std::int32_t t : splitter.fan(std::int32_t(p)))
       for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
         const std::int32_t tw = splitter.twin(slot);
-        const std::int32_t a = m.triangles[slot], b = m.triangles[slot - slot % 3 + (slot + 1) % 3];
+        const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
         if (tw < 0 || (a != std::int32_t(p) && b != std::int32_t(p))) continue;
         const double* n = rest_[slot / 3].n[slot % 3];
         const double along = std::pow(n[0] * du + n[1] * dv, 2);

@@ -30,8 +30,6 @@ class ProgressiveTearing {
   // The slots to cut this step, most overloaded first, and their loads (N/m).
   void select(const Model& model, const State& state, const Splitter& splitter, double dt,
               std::vector<std::int32_t>& slots, std::vector<double>& loads);
-  // The largest load / strength ratio over the intact interior edges at the last select().
-  double peak_ratio() const { return peak_; }
 
  private:
   struct Rest {
@@ -51,7 +49,6 @@ class ProgressiveTearing {
   int max_per_step_;
   int threads_;                                // OpenMP threads, 0 = the runtime's default
   static constexpr std::size_t kGrain = 2048;  // triangles below which one thread does it
-  double peak_ = 0.0;
 };
 
 }  // namespace drape::detail

@@ -26,10 +26,6 @@ struct Groups {
   }
 };
 
-std::size_t next_slot(std::size_t slot) {
-  return slot - slot % 3 + (slot % 3 + 1) % 3;
-}
-
 double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 d = b - a;
   const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);

@@ -24,6 +24,11 @@ namespace drape::detail {
 
 using TearRecord = TearEvent;
 
+// The slot after `slot` in its triangle: edge slot 3t+e runs from corner e to this one's corner.
+inline std::size_t next_slot(std::size_t slot) {
+  return slot - slot % 3 + (slot % 3 + 1) % 3;
+}
+
 // Connected pieces of the cloth: particles joined by a triangle or by an element that holds.
 // Fills each particle's piece, numbered in the order of the pieces' lowest particles; returns
 // the count.
@@ -36,7 +41,6 @@ class Splitter {
   // Triangle slot 3 t + e is the edge from triangles[3t+e] to triangles[3t+(e+1)%3]; its twin
   // is the same edge in the neighbouring triangle, -1 on the border or once cut.
   std::int32_t twin(std::size_t slot) const { return cut_[slot] ? -1 : twin_[slot]; }
-  std::size_t slot_count() const { return twin_.size(); }
   bool is_cut(std::size_t slot) const { return cut_[slot] != 0; }
   // Whether a crack may grow from particle p: it lies on the cloth's border as baked, or it is a
   // crack's tip (a cut edge ends there but its fan is still whole). A crack's faces may not
