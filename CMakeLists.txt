@@ -27,18 +27,20 @@ if(DRAPE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The scenes/ and materials/ folders are compiled into the library so that built-in scenes and
+# The scenes/, materials/ and assets/ folders are compiled into the library so that built-in scenes and
 # the material library always work.
 file(GLOB_RECURSE DRAPE_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.toml
-     ${CMAKE_SOURCE_DIR}/scenes/*.obj ${CMAKE_SOURCE_DIR}/materials/*.toml)
+     ${CMAKE_SOURCE_DIR}/scenes/*.obj ${CMAKE_SOURCE_DIR}/materials/*.toml
+     ${CMAKE_SOURCE_DIR}/assets/*.obj)
 set(DRAPE_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/builtin_assets.cpp)
 add_custom_command(
   OUTPUT ${DRAPE_ASSETS_CPP}
   COMMAND ${CMAKE_COMMAND} -DSCENES_DIR=${CMAKE_SOURCE_DIR}/scenes
-          -DMATERIALS_DIR=${CMAKE_SOURCE_DIR}/materials -DOUTPUT=${DRAPE_ASSETS_CPP}
+          -DMATERIALS_DIR=${CMAKE_SOURCE_DIR}/materials -DASSETS_DIR=${CMAKE_SOURCE_DIR}/assets
+          -DOUTPUT=${DRAPE_ASSETS_CPP}
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_assets.cmake
   DEPENDS ${DRAPE_ASSETS} ${CMAKE_SOURCE_DIR}/cmake/embed_assets.cmake
-  COMMENT "Embedding scenes/ and materials/")
+  COMMENT "Embedding scenes/, materials/ and assets/")
 
 add_library(drape
   src/io/scene.cpp
@@ -58,6 +60,9 @@ add_library(drape
   src/solvers/xpbd.cpp
   src/solvers/registry.cpp
   src/collision/collide.cpp
+  src/collision/box.cpp
+  src/collision/capsule.cpp
+  src/collision/mesh.cpp
   src/collision/plane.cpp
   src/collision/sphere.cpp
   src/collision/sphere_fit.cpp

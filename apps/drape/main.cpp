@@ -137,7 +137,7 @@ int run(const RunOptions& o) {
     if (tearing)
       fmt::print("  edges torn:      {} ({} piece{})\n", sim.tears().size(), last.pieces,
                  last.pieces == 1 ? "" : "s");
-    fmt::print("  penetrations:    {}\n", last.penetrations);
+    fmt::print("  penetrations:    {}\n", last.collider_penetrations);
     fmt::print("  max strain:      {:.4f}\n", last.max_strain);
     fmt::print("  output:          {}/ ({}stats.csv{})\n", dir.string(),
                write_obj_frames ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "");

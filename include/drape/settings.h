@@ -67,26 +67,65 @@ struct ClothSettings {
   ClothShape shape = ClothShape::kRectangle;  // grid cells kept: all, or those inside the shape
   // kPolygon: the outline in sheet coordinates (m along u and v from the centre), in order.
   std::vector<std::array<double, 2>> outline;
-  Vec3 center{0.0, 1.0, 0.0};  // m, centre of the sheet (grid) or translation (mesh)
-  Vec3 u_axis{1.0, 0.0, 0.0};  // direction of the columns (unit after validation)
-  Vec3 v_axis{0.0, 0.0, 1.0};  // direction from row 0 to the last row (unit, orthogonal to u)
-  std::string mesh;            // path of an OBJ triangle mesh, resolved against the scene
-  double mesh_scale = 1.0;     // mesh coordinates are multiplied by this, then translated
+  Vec3 center{0.0, 1.0, 0.0};    // m, centre of the sheet (grid) or translation (mesh)
+  Vec3 u_axis{1.0, 0.0, 0.0};    // direction of the columns (unit after validation)
+  Vec3 v_axis{0.0, 0.0, 1.0};    // direction from row 0 to the last row (unit, orthogonal to u)
+  std::string mesh;              // path of an OBJ triangle mesh, resolved against the scene
+  double mesh_scale = 1.0;       // mesh coordinates are multiplied by this, then translated
+  Vec3 velocity{0.0, 0.0, 0.0};  // m/s, initial velocity of every particle
   bool is_grid() const { return mesh.empty(); }
 };
 
-enum class ColliderType { kPlane, kSphere };
+enum class ColliderType { kPlane, kSphere, kCapsule, kBox, kMesh };
+
+// A collider's pose over time, x_world = R(t) (x - pivot) + pivot + T(t) for a point x of the
+// shape as written in the scene: either constant velocities over [start, end], or keyframes.
+struct ColliderKeyframe {
+  double time = 0.0;             // s
+  Vec3 offset{0.0, 0.0, 0.0};    // m, translation T at that time
+  Vec3 rotation{0.0, 0.0, 0.0};  // degrees about x, then y, then z (about the pivot)
+};
+
+struct ColliderMotion {
+  Vec3 velocity{0.0, 0.0, 0.0};             // m/s, linear
+  Vec3 angular_velocity{0.0, 0.0, 0.0};     // rad/s, about `pivot` (axis = direction)
+  std::optional<Vec3> pivot;                // m; default: the shape's centre (point for a plane)
+  double start = 0.0;                       // s, the motion begins
+  double end = 1e300;                       // s, and ends (the collider then stays where it is)
+  std::vector<ColliderKeyframe> keyframes;  // if any: the pose is interpolated between them
+  bool moves() const {
+    return !keyframes.empty() || velocity.squaredNorm() > 0.0 ||
+           angular_velocity.squaredNorm() > 0.0;
+  }
+};
 
 struct ColliderSettings {
   ColliderType type = ColliderType::kPlane;
   Vec3 point{0.0, 0.0, 0.0};   // plane: a point on it (m)
   Vec3 normal{0.0, 1.0, 0.0};  // plane: outward unit normal
-  Vec3 center{0.0, 0.0, 0.0};  // sphere: centre (m); fitted when `mesh` is given
-  double radius = 0.5;         // sphere: radius (m); fitted when `mesh` is given
-  std::string mesh;            // sphere: OBJ whose vertices are fitted by a sphere
-  double friction = 0.5;       // Coulomb coefficient, 0 = frictionless
-  double restitution = 0.0;    // normal velocity kept after impact, 0 = inelastic
-  double thickness = 0.005;    // m, contact offset: particles are kept this far out
+  Vec3 center{0.0, 0.0, 0.0};  // sphere, box: centre (m); mesh: translation; sphere fitted to mesh
+  double radius = 0.5;         // sphere, capsule: radius (m); fitted when a sphere has `mesh`
+  Vec3 from{0.0, 0.0, 0.0};    // capsule: centre of one end cap (m)
+  Vec3 to{0.0, 1.0, 0.0};      // capsule: centre of the other end cap (m)
+  Vec3 size{1.0, 1.0, 1.0};    // box: full extents along its axes (m)
+  Vec3 rotation{0.0, 0.0, 0.0};  // box, mesh: degrees about x, then y, then z (about center)
+  std::string mesh;              // mesh: closed OBJ triangle mesh; sphere: OBJ fitted by a sphere
+  double scale = 1.0;     // mesh: coordinates are multiplied by this, rotated, then translated
+  double friction = 0.5;  // Coulomb coefficient while sliding (kinetic), 0 = frictionless
+  double static_friction = 0.5;  // Coulomb coefficient to start sliding (>= friction)
+  double restitution = 0.0;      // normal velocity kept after impact, 0 = inelastic
+  double thickness = 0.005;      // m, contact offset: particles are kept this far out
+  ColliderMotion motion;
+};
+
+// Contact settings for the whole scene ([collision]).
+struct CollisionSettings {
+  bool continuous = true;         // swept test against colliders: nothing tunnels through in a step
+  bool self = false;              // cloth against its own triangles
+  double self_thickness = 0.004;  // m, the distance kept between two layers of cloth
+  double self_friction = 0.3;     // cloth on cloth, kinetic
+  double self_static_friction = 0.4;  // cloth on cloth, static
+  int self_iterations = 3;            // contact sweeps per step
 };
 
 // Particles chosen by selectors such as "corner:top-left", "row:0", "col:3", "index:17", "all".
@@ -144,6 +183,7 @@ struct Settings {
   ClothSettings cloth;
   MaterialSettings material;
   std::vector<ColliderSettings> colliders;
+  CollisionSettings collision;
   std::vector<PinSettings> pins;
   std::vector<MotionSettings> motions;
   TearingSettings tearing;

@@ -21,8 +21,9 @@ struct FrameStats {
   double total = 0.0;       // J
   double max_strain = 0.0;  // max (L - l)/l over unbroken structural springs
   std::size_t broken_springs = 0;
-  std::size_t pieces = 1;           // connected pieces of cloth
-  std::size_t penetrations = 0;     // free particles inside a collider's surface
+  std::size_t pieces = 1;                 // connected pieces of cloth
+  std::size_t collider_penetrations = 0;  // free particles inside a collider's surface
+  std::size_t self_intersections = 0;     // pairs of the cloth's triangles that intersect
   long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
   double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
   double step_ms = 0.0;             // wall time of the frame's steps
@@ -52,6 +53,7 @@ struct StepContext;
 namespace detail {
 class Splitter;
 class ProgressiveTearing;
+class ColliderSet;
 }  // namespace detail
 
 class Simulation {
@@ -100,8 +102,10 @@ class Simulation {
   State state_;
   std::unique_ptr<Solver> solver_;
   std::unique_ptr<StepContext> context_;
-  std::vector<std::uint8_t> driven_;            // per particle: moved by a motion this step
-  std::unique_ptr<detail::Splitter> splitter_;  // mesh cutting (progressive tearing, cuts)
+  std::unique_ptr<detail::ColliderSet> colliders_;
+  std::vector<double> start_x_, start_y_, start_z_;  // positions at the start of the step
+  std::vector<std::uint8_t> driven_;                 // per particle: moved by a motion this step
+  std::unique_ptr<detail::Splitter> splitter_;       // mesh cutting (progressive tearing, cuts)
   std::unique_ptr<detail::ProgressiveTearing> progressive_;
   std::vector<TearEvent> tears_;
   std::size_t next_cut_ = 0;  // scripted cuts done (settings_.cuts sorted by time)

@@ -1,54 +1,255 @@
+// The list of collider shapes, their rigid motion, and the contact pass every solver ends with.
+#include <drape/error.h>
+#include <drape/scene.h>
+
 #include "collision/collider.h"
+#include "io/obj_reader.h"
+
+#include <fmt/format.h>
+#include <algorithm>
 
 namespace drape::detail {
 
-namespace {
+Eigen::Matrix3d rotation_xyz(const Vec3& degrees) {
+  const Vec3 r = degrees * (M_PI / 180.0);
+  return (Eigen::AngleAxisd(r.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(r.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(r.x(), Vec3::UnitX()))
+      .toRotationMatrix();
+}
 
-// The list of collider shapes.
-void collide_one(const ColliderSettings& c, State& s, int threads) {
-  switch (c.type) {
+Collider::Collider(const ColliderSettings& settings, const std::string& base_dir,
+                   const std::string& source)
+    : settings_(settings) {
+  const ColliderSettings& c = settings_;
+  switch (c.type) {  // where the shape's frame sits in the scene
     case ColliderType::kPlane:
-      collide_plane(c, s, threads);
+      base_.t = c.point;
+      pivot_ = c.point;
       break;
     case ColliderType::kSphere:
-      collide_sphere(c, s, threads);
+      base_.t = c.center;
+      pivot_ = c.center;
+      break;
+    case ColliderType::kCapsule:
+      pivot_ = 0.5 * (c.from + c.to);
+      break;
+    case ColliderType::kBox:
+    case ColliderType::kMesh:
+      base_ = {rotation_xyz(c.rotation), c.center};
+      pivot_ = c.center;
       break;
   }
+  if (c.motion.pivot) pivot_ = *c.motion.pivot;
+  for (const ColliderKeyframe& k : c.motion.keyframes)
+    key_rotation_.emplace_back(rotation_xyz(k.rotation));
+  if (c.type == ColliderType::kMesh) {
+    const TriangleMesh m = parse_obj(read_asset(base_dir, c.mesh, source), c.mesh);
+    std::vector<Vec3> v = m.positions;
+    for (Vec3& p : v) p *= c.scale;
+    mesh_ = std::make_shared<MeshShape>(std::move(v), m.triangles, c.mesh);
+  }
 }
 
-std::size_t count_one(const ColliderSettings& c, const State& s) {
+// The list of shapes.
+SurfaceQuery Collider::local(const Vec3& p) const {
+  const ColliderSettings& c = settings_;
   switch (c.type) {
     case ColliderType::kPlane:
-      return count_inside_plane(c, s);
+      return plane_distance(c.normal, p);
     case ColliderType::kSphere:
-      return count_inside_sphere(c, s);
+      return sphere_distance(c.radius, p);
+    case ColliderType::kCapsule:
+      return capsule_distance(c.from, c.to, c.radius, p);
+    case ColliderType::kBox:
+      return box_distance(0.5 * c.size, p);
+    case ColliderType::kMesh:
+      return mesh_->distance(p);
   }
-  return 0;
+  return {1e300, Vec3::UnitY()};
 }
 
-}  // namespace
-
-ContactQuery collider_query(const ColliderSettings& c, double x, double y, double z) {
-  switch (c.type) {
-    case ColliderType::kPlane:
-      return plane_query(c, x, y, z);
-    case ColliderType::kSphere:
-      return sphere_query(c, x, y, z);
+Pose Collider::pose_at(double t) const {
+  const ColliderMotion& m = settings_.motion;
+  if (!m.moves()) return base_;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Vec3 offset = Vec3::Zero();
+  if (!m.keyframes.empty()) {
+    const auto& k = m.keyframes;
+    std::size_t i = 0;
+    while (i + 1 < k.size() && k[i + 1].time <= t) ++i;
+    if (i + 1 == k.size() || t <= k[i].time) {  // before the first key or after the last
+      R = key_rotation_[i].toRotationMatrix();
+      offset = k[i].offset;
+    } else {
+      const double s = (t - k[i].time) / (k[i + 1].time - k[i].time);
+      R = key_rotation_[i].slerp(s, key_rotation_[i + 1]).toRotationMatrix();
+      offset = (1.0 - s) * k[i].offset + s * k[i + 1].offset;
+    }
+  } else {
+    const double tau = std::clamp(t, m.start, m.end) - m.start;
+    const double w = m.angular_velocity.norm();
+    if (w > 0.0) R = Eigen::AngleAxisd(w * tau, m.angular_velocity / w).toRotationMatrix();
+    offset = m.velocity * tau;
   }
-  return {1e300, 0.0, 1.0, 0.0};
+  const Pose motion{R, pivot_ - R * pivot_ + offset};  // about the pivot, then translated
+  return base_.then(motion);
 }
 
-void collide_all(const std::vector<ColliderSettings>& colliders, State& s, int threads) {
+ColliderSet::ColliderSet(const std::vector<ColliderSettings>& colliders,
+                         const std::string& base_dir, const std::string& source) {
+  for (const ColliderSettings& c : colliders) colliders_.emplace_back(c, base_dir, source);
+  clearance_.resize(colliders_.size());
+  begin_step(0.0, 0.0);
+}
+
+void ColliderSet::begin_step(double t0, double t1) {
+  pose0_.resize(colliders_.size());
+  pose1_.resize(colliders_.size());
+  for (std::size_t c = 0; c < colliders_.size(); ++c) {
+    pose0_[c] = colliders_[c].pose_at(t0);
+    pose1_[c] = colliders_[c].pose_at(t1);
+  }
+  dt_ = t1 - t0;
+}
+
+ContactQuery ColliderSet::query(std::size_t c, const Vec3& x) const {
+  const Collider& col = colliders_[c];
+  const Vec3 local = pose1_[c].inverse(x);
+  const SurfaceQuery q = col.local(local);
+  const Vec3 velocity = dt_ > 0.0 ? Vec3((x - pose0_[c].apply(local)) / dt_) : Vec3(Vec3::Zero());
+  return {q.distance - col.settings().thickness, pose1_[c].R * q.normal, velocity};
+}
+
+void ColliderSet::collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
+                          const std::vector<double>& pz, bool continuous, int threads) {
+  const std::size_t n = s.x.size();
+  for (std::size_t c = 0; c < colliders_.size(); ++c)
+    if (colliders_[c].cached() && clearance_[c].size() != n)
+      clearance_[c].resize(n, Eigen::Vector4d(0.0, 0.0, 0.0, -1.0));  // -1: not measured
+  const std::ptrdiff_t count = std::ptrdiff_t(n);
   // Where two colliders meet (a sphere resting on the ground) pushing out of one can push into
   // the other; a second pass settles such particles. Each pass is a projection, so it converges.
-  const int passes = colliders.size() > 1 ? 2 : 1;
-  for (int pass = 0; pass < passes; ++pass)
-    for (const ColliderSettings& c : colliders) collide_one(c, s, threads);
+  const int passes = colliders_.size() > 1 ? 2 : 1;
+#pragma omp parallel for schedule(static) num_threads(threads) if (n > kCollideGrain)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    if (s.inv_mass[i] == 0.0) continue;
+    const Vec3 p0(px[i], py[i], pz[i]);
+    for (int pass = 0; pass < passes; ++pass)
+      for (std::size_t c = 0; c < colliders_.size(); ++c)
+        collide_one(c, s, std::size_t(i), p0, continuous && pass == 0);
+  }
 }
 
-std::size_t count_penetrations(const std::vector<ColliderSettings>& colliders, const State& s) {
+// One particle against one collider, in the collider's frame, where the collider stands still:
+// the particle moves from a (its start, seen from the start pose) to b (its end, seen from the
+// end pose), so the path a -> b is the motion relative to the collider.
+void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0,
+                              bool continuous) {
+  const Collider& col = colliders_[c];
+  const ColliderSettings& cs = col.settings();
+  const double thickness = cs.thickness;
+  const Vec3 a = pose0_[c].inverse(p0);
+  Vec3 b = pose1_[c].inverse(Vec3(s.x[i], s.y[i], s.z[i]));
+  const Vec3 path = b - a;
+  const double length = path.norm();
+
+  // A path shorter than the thickness cannot cross the offset shape, which is at least twice
+  // the thickness thick: the discrete test at b is then exact. Longer paths are swept.
+  const bool sweep = continuous && length > thickness;
+  // A lower bound of the offset distance at a: from the cached clearance ball, or measured.
+  double clear_a = 0.0;
+  Eigen::Vector4d* cache = col.cached() ? &clearance_[c][i] : nullptr;
+  if (cache && (*cache)[3] > 0.0) {
+    const Vec3 centre = cache->head<3>();
+    const double ra = (a - centre).norm(), rb = (b - centre).norm();
+    if (ra < (*cache)[3] && rb < (*cache)[3]) return;  // the whole path is in free space
+    clear_a = (*cache)[3] - ra;
+  } else if (sweep) {
+    clear_a = col.local(a).distance - thickness;
+  }
+
+  SurfaceQuery q = col.local(b);
+  double phi = q.distance - thickness;
+  Vec3 n = q.normal;
+  bool contact = phi < 0.0;
+
+  // Swept test (conservative advancement: the distance field is 1-Lipschitz, so a step of phi
+  // along the path cannot cross the surface). It matters when the path could reach the offset
+  // surface and b was not caught on the side it came from: b outside again (passed through a
+  // thin shape) or inside but nearer to another face (would be pushed out through the far side).
+  if (sweep && clear_a > -thickness && length > clear_a) {
+    const Vec3 dir = path / length;
+    const double tol = 1e-4 * thickness + 1e-9;
+    double t = std::max(clear_a, 0.0);
+    for (int it = 0; it < 64 && t < length; ++it) {
+      const Vec3 p = a + t * dir;
+      const SurfaceQuery h = col.local(p);
+      const double ph = h.distance - thickness;
+      if (ph > tol) {
+        t += ph;
+        continue;
+      }
+      if (h.normal.dot(dir) >= 0.0) {  // grazing or leaving: not an entry, look further on
+        t += std::max(tol, 10.0 * std::abs(ph));
+        continue;
+      }
+      if (contact && q.normal.dot(h.normal) > 0.0) break;  // caught on the side it came from
+      // Entered at p: stop there, keeping the motion along the surface.
+      const Vec3 rest = b - p;
+      b = p + (rest - rest.dot(h.normal) * h.normal);
+      q = col.local(b);
+      phi = q.distance - thickness;
+      n = q.normal.dot(h.normal) > 0.0 ? q.normal : h.normal;
+      if (q.normal.dot(h.normal) <= 0.0) b = p, phi = 0.0;
+      contact = true;
+      break;
+    }
+  }
+  if (!contact) {
+    if (cache) *cache = Eigen::Vector4d(b.x(), b.y(), b.z(), phi);
+    return;
+  }
+  if (cache) (*cache)[3] = -1.0;
+
+  // Push out along n, then friction on the motion relative to the collider (position level,
+  // as in Macklin et al. 2014, "Unified particle physics", eq. 24: static friction undoes the
+  // tangential motion, kinetic friction shortens it by mu_k times the normal correction).
+  const double push = std::max(0.0, -phi);
+  b += push * n;
+  const Pose& P1 = pose1_[c];
+  const Vec3 nw = P1.R * n;
+  const Vec3 x = P1.apply(b);
+  const Vec3 surface_v = dt_ > 0.0 ? Vec3((x - pose0_[c].apply(b)) / dt_) : Vec3(Vec3::Zero());
+  Vec3 v_rel = Vec3(s.vx[i], s.vy[i], s.vz[i]) - surface_v;
+  const double vn = v_rel.dot(nw);
+  // The normal "impulse" as a displacement: the push, or stopping the approach, whichever is
+  // larger (Bridson, Fedkiw & Anderson 2002, eq. 2, in position form).
+  const double j = std::max(push, -std::min(vn, 0.0) * (1.0 + cs.restitution) * dt_);
+  const Vec3 slide = (b - a) - (b - a).dot(n) * n;  // relative tangential motion this step
+  const double slide_len = slide.norm();
+  Vec3 vt = v_rel - vn * nw;
+  const double vt_len = vt.norm();
+  if (slide_len <= cs.static_friction * j) {
+    b -= slide;
+    vt.setZero();
+  } else if (slide_len > 0.0) {
+    b -= std::min(1.0, cs.friction * j / slide_len) * slide;
+    if (vt_len > 0.0 && dt_ > 0.0) vt *= std::max(0.0, 1.0 - cs.friction * j / (dt_ * vt_len));
+  }
+  const double vn_new = vn < 0.0 ? -cs.restitution * vn : vn;
+  const Vec3 v = surface_v + vt + vn_new * nw;
+  const Vec3 out = P1.apply(b);
+  s.x[i] = out.x(), s.y[i] = out.y(), s.z[i] = out.z();
+  s.vx[i] = v.x(), s.vy[i] = v.y(), s.vz[i] = v.z();
+}
+
+std::size_t ColliderSet::count_penetrations(const State& s) const {
   std::size_t total = 0;
-  for (const ColliderSettings& c : colliders) total += count_one(c, s);
+  for (std::size_t c = 0; c < colliders_.size(); ++c)
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (s.inv_mass[i] != 0.0 &&
+          colliders_[c].local(pose1_[c].inverse(Vec3(s.x[i], s.y[i], s.z[i]))).distance < -1e-9)
+        ++total;
   return total;
 }
 

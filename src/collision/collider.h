@@ -1,60 +1,142 @@
-// Colliders: each shape is a file with a signed-distance query and a pass over the particles;
-// the contact response they share is `respond` below. Adding a shape adds one file and one case
-// to the list in collision/collide.cpp.
+// Colliders: each shape is a file with one signed-distance query in its own frame
+// (plane.cpp, sphere.cpp, capsule.cpp, box.cpp, mesh.cpp); collide.cpp holds the list of shapes,
+// the rigid motion of each collider over time, the swept (continuous) test and the contact
+// response they all share. Adding a shape adds one file and one case to the list.
 #pragma once
 
 #include <drape/settings.h>
 #include <drape/state.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace drape::detail {
 
 inline constexpr std::size_t kCollideGrain = 2048;  // fewer particles: one thread
 
-// Pushes particle i out to distance `thickness` along the outward normal n (phi < 0 is the
-// depth below the offset surface) and applies the velocity response: an inelastic normal
-// impulse (restitution e) and Coulomb friction with the velocity-level cap of
-// Bridson, Fedkiw & Anderson 2002, eq. (2): v_t *= max(0, 1 - mu * dv_n / |v_t|).
-inline void respond(State& s, std::size_t i, double phi, double nx, double ny, double nz,
-                    double friction, double restitution) {
-  s.x[i] -= phi * nx;
-  s.y[i] -= phi * ny;
-  s.z[i] -= phi * nz;
-  const double vn = s.vx[i] * nx + s.vy[i] * ny + s.vz[i] * nz;
-  if (vn >= 0.0) return;  // already separating
-  const double tx = s.vx[i] - vn * nx, ty = s.vy[i] - vn * ny, tz = s.vz[i] - vn * nz;
-  const double vt = std::sqrt(tx * tx + ty * ty + tz * tz);
-  const double dvn = -(1.0 + restitution) * vn;  // > 0
-  const double keep = vt > 0.0 ? std::max(0.0, 1.0 - friction * dvn / vt) : 0.0;
-  const double vn_new = -restitution * vn;
-  s.vx[i] = keep * tx + vn_new * nx;
-  s.vy[i] = keep * ty + vn_new * ny;
-  s.vz[i] = keep * tz + vn_new * nz;
-}
+// Signed distance from a point to a shape's surface (< 0 inside) and the outward unit normal at
+// the closest surface point, in the shape's own frame.
+struct SurfaceQuery {
+  double distance;
+  Vec3 normal;
+};
 
-// Signed distance to a collider's offset surface (thickness included: phi < 0 is inside it)
-// and the outward normal there, for solvers that turn contacts into constraints.
+// A rigid transform x -> R x + t.
+struct Pose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Vec3 t = Vec3::Zero();
+  Vec3 apply(const Vec3& p) const { return R * p + t; }
+  Vec3 inverse(const Vec3& p) const { return R.transpose() * (p - t); }
+  Pose then(const Pose& outer) const { return {outer.R * R, outer.R * t + outer.t}; }
+};
+
+// Rotation of `degrees` about x, then y, then z.
+Eigen::Matrix3d rotation_xyz(const Vec3& degrees);
+
+// The shapes' queries; p in the shape's frame.
+SurfaceQuery plane_distance(const Vec3& normal, const Vec3& p);  // plane through the origin
+SurfaceQuery sphere_distance(double radius, const Vec3& p);      // centred at the origin
+SurfaceQuery capsule_distance(const Vec3& a, const Vec3& b, double radius, const Vec3& p);
+SurfaceQuery box_distance(const Vec3& half, const Vec3& p);  // centred, axis-aligned
+
+// A closed triangle mesh with a bounding-volume hierarchy for closest-point queries; the sign
+// comes from angle-weighted pseudo-normals (Baerentzen & Aanaes 2005), exact for a closed mesh.
+class MeshShape {
+ public:
+  // Throws Error(kInput), naming `who`, for an open or degenerate mesh.
+  MeshShape(std::vector<Vec3> vertices, std::vector<std::int32_t> triangles,
+            const std::string& who);
+  SurfaceQuery distance(const Vec3& p) const;
+  const std::vector<Vec3>& vertices() const { return vertices_; }
+  const std::vector<std::int32_t>& triangles() const { return triangles_; }
+
+ private:
+  struct Node {
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+    std::int32_t first = 0,
+                 count = 0;  // leaf: triangles order_[first, first + count); else count = 0
+    std::int32_t right = 0;  // inner node: the right child (the left one follows it)
+  };
+  std::int32_t build(std::int32_t first, std::int32_t count);
+  std::vector<Vec3> vertices_;
+  std::vector<std::int32_t> triangles_;
+  std::vector<Vec3> face_normal_, edge_normal_, vertex_normal_;  // edge_normal_: 3 per face
+  std::vector<std::int32_t> order_;
+  std::vector<Vec3> centroid_;
+  std::vector<Node> nodes_;
+};
+
+// Closest point on triangle abc to p: the point, and the feature it lies on (0 = face, 1..3 =
+// vertex a, b, c, 4..6 = edge ab, bc, ca). Ericson, "Real-Time Collision Detection" 5.1.5.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature);
+
+// A collider at run time: its shape, where the scene put it, and how it moves.
+class Collider {
+ public:
+  Collider(const ColliderSettings& settings, const std::string& base_dir,
+           const std::string& source);
+  const ColliderSettings& settings() const { return settings_; }
+  // Signed distance to the shape's surface in its own frame.
+  SurfaceQuery local(const Vec3& p) const;
+  // Where the shape is at time t: shape frame -> world.
+  Pose pose_at(double t) const;
+  bool moves() const { return settings_.motion.moves(); }
+  bool cached() const { return mesh_ != nullptr; }  // queries costly enough to cache clearance
+
+ private:
+  ColliderSettings settings_;
+  Pose base_;  // shape frame -> the scene's placement at t = 0
+  Vec3 pivot_;
+  std::shared_ptr<const MeshShape> mesh_;
+  std::vector<Eigen::Quaterniond> key_rotation_;
+};
+
+// Signed distance to a collider's offset surface (thickness included: phi < 0 is inside it),
+// the outward normal there and the velocity of the collider's surface at that point, in world
+// coordinates, for solvers that turn contacts into constraints.
 struct ContactQuery {
   double phi;
-  double nx, ny, nz;
+  Vec3 normal;
+  Vec3 velocity;
 };
-ContactQuery plane_query(const ColliderSettings& c, double x, double y, double z);
-ContactQuery sphere_query(const ColliderSettings& c, double x, double y, double z);
-ContactQuery collider_query(const ColliderSettings& c, double x, double y, double z);
 
-// Each particle is handled on its own, so the passes run on `threads` OpenMP threads.
-void collide_plane(const ColliderSettings& c, State& s, int threads);
-void collide_sphere(const ColliderSettings& c, State& s, int threads);
-std::size_t count_inside_plane(const ColliderSettings& c, const State& s);
-std::size_t count_inside_sphere(const ColliderSettings& c, const State& s);
+// All colliders of a scene, in scene order, with the poses of the current step.
+class ColliderSet {
+ public:
+  ColliderSet(const std::vector<ColliderSettings>& colliders, const std::string& base_dir,
+              const std::string& source);
+  bool empty() const { return colliders_.empty(); }
+  std::size_t size() const { return colliders_.size(); }
+  const Collider& operator[](std::size_t c) const { return colliders_[c]; }
 
-// All colliders, in scene order; only particles with inverse mass > 0 are moved.
-void collide_all(const std::vector<ColliderSettings>& colliders, State& s, int threads);
-// Free particles whose centre is inside any collider's surface (deeper than 1 nm).
-std::size_t count_penetrations(const std::vector<ColliderSettings>& colliders, const State& s);
+  // The step from t0 to t1: poses at both ends.
+  void begin_step(double t0, double t1);
+  // At the end pose of the step.
+  ContactQuery query(std::size_t c, const Vec3& x) const;
+  // Resolves contacts after a solver step that moved particles from (px, py, pz) to s.x: each
+  // particle's path is tested against each collider (continuous: the first crossing of the
+  // offset surface along the path, so that nothing tunnels), pushed out, and given the contact
+  // response (restitution, static and kinetic Coulomb friction relative to the collider's
+  // moving surface). Particles are independent: the pass runs on `threads` threads.
+  void collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
+               const std::vector<double>& pz, bool continuous, int threads);
+  // Free particles deeper than the thickness, i.e. inside a collider's surface (by 1 nm).
+  std::size_t count_penetrations(const State& s) const;
+
+ private:
+  void collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0, bool continuous);
+  std::vector<Collider> colliders_;
+  std::vector<Pose> pose0_, pose1_;
+  double dt_ = 0.0;
+  // Cached clearance for costly shapes, per collider and particle: the shape-frame point where
+  // the offset distance was last measured (xyz) and that distance (w). A path that stays inside
+  // the ball it defines cannot touch the shape.
+  std::vector<std::vector<Eigen::Vector4d>> clearance_;
+};
 
 }  // namespace drape::detail

@@ -107,7 +107,7 @@ void StatsWriter::write(const FrameStats& s) {
   fmt::print(csv_.file(),
              "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{:.3g},{:.3f}\n", s.frame,
              s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain, s.broken_springs,
-             s.pieces, s.penetrations, s.solver_iterations, s.solver_residual, s.step_ms);
+             s.pieces, s.collider_penetrations, s.solver_iterations, s.solver_residual, s.step_ms);
   csv_.flush();
 }
 

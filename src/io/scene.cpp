@@ -3,6 +3,7 @@
 #include <drape/scene.h>
 #include <drape/simulation.h>
 
+#include "collision/collider.h"
 #include "collision/sphere_fit.h"
 #include "io/assets.h"
 #include "io/material_library.h"
@@ -23,9 +24,9 @@ using detail::TableReader;
 
 namespace {
 
-const std::vector<std::string> kSections = {"description", "simulation", "cloth",  "material",
-                                            "collider",    "pin",        "motion", "tearing",
-                                            "cut",         "output"};
+const std::vector<std::string> kSections = {"description", "simulation", "cloth", "material",
+                                            "collider",    "collision",  "pin",   "motion",
+                                            "tearing",     "cut",        "output"};
 
 const toml::table& section_table(const toml::table& root, const std::string& key,
                                  const std::string& source) {
@@ -137,6 +138,7 @@ void read_cloth(const toml::table& t, Settings& s) {
   r.read("v_axis", c.v_axis, true);
   r.read("mesh", c.mesh);
   r.read("scale", c.mesh_scale, Range::positive());
+  r.read("velocity", c.velocity);
   std::string shape;
   r.read("shape", shape, {"rectangle", "disk"});
   if (shape == "disk") c.shape = ClothShape::kDisk;
@@ -167,15 +169,57 @@ void read_material(const toml::table& t, const std::string& source, MaterialSett
   r.finish();
 }
 
+void read_collider_motion(TableReader& r, const toml::table& t, const std::string& section,
+                          const std::string& source, ColliderMotion& m) {
+  r.read("velocity", m.velocity);
+  r.read("angular_velocity", m.angular_velocity);
+  if (r.has("pivot")) {
+    Vec3 pivot = Vec3::Zero();
+    r.read("pivot", pivot);
+    m.pivot = pivot;
+  }
+  r.read("start", m.start, Range::non_negative());
+  if (r.has("end")) r.read("end", m.end, Range::non_negative());
+  if (m.end <= m.start) r.fail("end", fmt::format("must be after start ({} s)", m.start));
+  if (!r.has("keyframe")) return;
+  if (r.has("velocity") || r.has("angular_velocity"))
+    r.fail("keyframe", "give either keyframes or velocity/angular_velocity, not both");
+  const auto keys = table_array(t, "keyframe", source);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    TableReader kr(*keys[k], fmt::format("{}.keyframe[{}]", section, k), source);
+    ColliderKeyframe key;
+    if (!kr.has("time")) kr.fail("time", "missing; a keyframe has time (s), offset and rotation");
+    kr.read("time", key.time, Range::non_negative());
+    kr.read("offset", key.offset);
+    kr.read("rotation", key.rotation);
+    if (!m.keyframes.empty() && key.time <= m.keyframes.back().time)
+      kr.fail("time",
+              fmt::format("must be after the previous keyframe's ({} s)", m.keyframes.back().time));
+    kr.finish();
+    m.keyframes.push_back(key);
+  }
+}
+
 ColliderSettings read_collider(const toml::table& t, const std::string& section,
                                const Settings& s) {
   ColliderSettings c;
-  c.friction = s.material.friction;  // the cloth's, unless the collider sets its own
   TableReader r(t, section, s.source);
   std::string type;
-  r.read("type", type, {"plane", "sphere"});
-  if (type.empty()) r.fail("type", "missing; give type = \"plane\" or \"sphere\"");
+  r.read("type", type, {"plane", "sphere", "capsule", "box", "mesh"});
+  if (type.empty())
+    r.fail("type",
+           "missing; give type = \"plane\", \"sphere\", \"capsule\", \"box\" or "
+           "\"mesh\"");
+  // The cloth's friction, unless the collider sets its own; static defaults to kinetic.
+  c.friction = s.material.friction;
   r.read("friction", c.friction, Range::non_negative());
+  c.static_friction = c.friction;
+  r.read("static_friction", c.static_friction, Range::non_negative());
+  if (c.static_friction < c.friction)
+    r.fail("static_friction",
+           fmt::format("must be at least the (kinetic) friction {}: it takes more force to "
+                       "start sliding than to keep sliding",
+                       c.friction));
   r.read("restitution", c.restitution, Range::closed(0.0, 1.0));
   r.read("thickness", c.thickness, Range::non_negative());
   if (type == "plane") {
@@ -183,6 +227,33 @@ ColliderSettings read_collider(const toml::table& t, const std::string& section,
     r.read("point", c.point);
     r.read("normal", c.normal, true);
     c.normal.normalize();
+  } else if (type == "capsule") {
+    c.type = ColliderType::kCapsule;
+    for (const char* key : {"from", "to", "radius"})
+      if (!r.has(key)) r.fail(key, "missing; a capsule has from, to (m) and radius (m)");
+    r.read("from", c.from);
+    r.read("to", c.to);
+    r.read("radius", c.radius, Range::positive());
+  } else if (type == "box") {
+    c.type = ColliderType::kBox;
+    if (!r.has("size")) r.fail("size", "missing; a box has center, size (m) and rotation (deg)");
+    r.read("center", c.center);
+    r.read("size", c.size);
+    if (c.size.minCoeff() <= 0.0) r.fail("size", "every extent must be > 0");
+    r.read("rotation", c.rotation);
+  } else if (type == "mesh") {
+    c.type = ColliderType::kMesh;
+    r.read("mesh", c.mesh);
+    if (c.mesh.empty()) r.fail("mesh", "missing; give the OBJ file of a closed triangle mesh");
+    r.read("scale", c.scale, Range::positive());
+    r.read("center", c.center);
+    r.read("rotation", c.rotation);
+    check_readable_asset(r, "mesh", c.mesh, s);
+    try {
+      (void)detail::Collider(c, s.base_dir, s.source);  // parses and checks the mesh
+    } catch (const Error& e) {
+      r.fail("mesh", e.what());
+    }
   } else {
     c.type = ColliderType::kSphere;
     r.read("center", c.center);
@@ -207,8 +278,24 @@ ColliderSettings read_collider(const toml::table& t, const std::string& section,
       c.radius = fit.radius;
     }
   }
+  read_collider_motion(r, t, section, s.source, c.motion);
   r.finish();
   return c;
+}
+
+void read_collision(const toml::table& t, const std::string& source, CollisionSettings& c) {
+  TableReader r(t, "collision", source);
+  r.read("continuous", c.continuous);
+  r.read("self", c.self);
+  r.read("self_thickness", c.self_thickness, Range::positive());
+  r.read("self_friction", c.self_friction, Range::non_negative());
+  c.self_static_friction = std::max(c.self_static_friction, c.self_friction);
+  r.read("self_static_friction", c.self_static_friction, Range::non_negative());
+  if (c.self_static_friction < c.self_friction)
+    r.fail("self_static_friction",
+           fmt::format("must be at least self_friction ({})", c.self_friction));
+  r.read("self_iterations", c.self_iterations, Range::closed(1, 100));
+  r.finish();
 }
 
 // Selectors are checked here, with the file position, when the cloth is a grid; a mesh's
@@ -430,6 +517,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
     s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
   if (root.contains("tearing"))
     read_tearing(section_table(root, "tearing", source), source, s.material, s.tearing);
+  read_collision(section_table(root, "collision", source), source, s.collision);
   const auto cuts = table_array(root, "cut", source);
   for (std::size_t i = 0; i < cuts.size(); ++i)
     s.cuts.push_back(read_cut(*cuts[i], fmt::format("cut[{}]", i), source));
@@ -499,7 +587,7 @@ std::string read_asset(const std::string& base_dir, const std::string& relative_
       return std::string(reinterpret_cast<const char*>(asset->data), asset->size);
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no built-in asset '{}' (built-in scenes can only use the meshes "
-                            "under scenes/)",
+                            "under scenes/ and assets/)",
                             who, relative_path));
   }
   const fs::path p = fs::path(relative_path).is_absolute() ? fs::path(relative_path)

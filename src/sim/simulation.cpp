@@ -38,7 +38,9 @@ Simulation::Simulation(Settings settings)
   context_->gravity = settings_.simulation.gravity;
   context_->drag = settings_.material.drag;
   context_->threads = settings_.simulation.threads;
-  context_->colliders = &settings_.colliders;
+  colliders_ = std::make_unique<detail::ColliderSet>(settings_.colliders, settings_.base_dir,
+                                                     settings_.source);
+  context_->colliders = colliders_.get();
   context_->cg_tolerance = settings_.simulation.cg_tolerance;
   context_->cg_max_iterations = settings_.simulation.cg_max_iterations;
   context_->iterations = settings_.simulation.iterations;
@@ -47,6 +49,10 @@ Simulation::Simulation(Settings settings)
   solver_->prepare(model_, *context_);
   driven_.assign(model_.particle_count, 0);
   for (std::int32_t p : model_.pinned) state_.inv_mass[p] = 0.0;
+  const Vec3& v0 = settings_.cloth.velocity;
+  for (std::size_t i = 0; i < model_.particle_count; ++i)
+    if (state_.inv_mass[i] != 0.0)
+      state_.vx[i] = v0.x(), state_.vy[i] = v0.y(), state_.vz[i] = v0.z();
 
   // A blow-up is kinetic energy far beyond anything the scene can supply: the work gravity can
   // do over the sheet's extent plus a few metres, and the scripted motions' kinetic energy.
@@ -56,6 +62,15 @@ Simulation::Simulation(Settings settings)
                        std::abs(model_.rest_z[i])});
   double fastest = 0.0;
   for (const Model::Motion& m : model_.motions) fastest = std::max(fastest, m.velocity.norm());
+  fastest = std::max(fastest, settings_.cloth.velocity.norm());
+  for (const ColliderSettings& c : settings_.colliders) {  // a moving collider can fling cloth
+    const ColliderMotion& m = c.motion;
+    fastest = std::max(
+        fastest, 2.0 * (m.velocity.norm() + m.angular_velocity.norm() * (2.0 * extent + 1.0)));
+    for (std::size_t k = 1; k < m.keyframes.size(); ++k)
+      fastest = std::max(fastest, 2.0 * (m.keyframes[k].offset - m.keyframes[k - 1].offset).norm() /
+                                      (m.keyframes[k].time - m.keyframes[k - 1].time));
+  }
   const double g = settings_.simulation.gravity.norm();
   const bool progressive =
       settings_.tearing.enabled && settings_.tearing.model == TearingModel::kProgressive;
@@ -100,7 +115,9 @@ void Simulation::stage_kinematics(double t0, double dt) {
 }
 
 void Simulation::stage_collide() {
-  detail::collide_all(settings_.colliders, state_, context_->threads);
+  if (colliders_->empty()) return;
+  colliders_->collide(state_, start_x_, start_y_, start_z_, settings_.collision.continuous,
+                      context_->threads);
 }
 
 void Simulation::stage_tear() {
@@ -140,6 +157,8 @@ void Simulation::step() {
     cut(c.from, c.to, true);
   }
   stage_kinematics(state_.time, dt);
+  colliders_->begin_step(state_.time, double(steps_ + 1) * dt);
+  start_x_ = state_.x, start_y_ = state_.y, start_z_ = state_.z;  // same size: no allocation
   solver_->advance(model_, state_, *context_);
   stage_collide();
   ++steps_;
@@ -240,7 +259,7 @@ FrameStats Simulation::stats() const {
   f.broken_springs = state_.broken_count;
   std::vector<std::int32_t> piece;
   f.pieces = detail::count_pieces(model_, state_, piece);
-  f.penetrations = count_penetrations();
+  f.collider_penetrations = count_penetrations();
   f.step_ms = last_frame_ms_;
   f.solver_iterations = context_->solver_iterations;
   f.solver_residual = context_->solver_residual;
@@ -248,7 +267,7 @@ FrameStats Simulation::stats() const {
 }
 
 std::size_t Simulation::count_penetrations() const {
-  return detail::count_penetrations(settings_.colliders, state_);
+  return colliders_->count_penetrations(state_);
 }
 
 Vec3 Simulation::pin_reaction() const {

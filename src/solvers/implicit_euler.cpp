@@ -252,13 +252,14 @@ void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& 
     if (type_[i] == kFixed || !ctx.colliders) continue;
     const Vec3 v(s.vx[i], s.vy[i], s.vz[i]), f(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
     for (std::size_t c = 0; c < ctx.colliders->size(); ++c) {
-      const ColliderSettings& collider = (*ctx.colliders)[c];
-      const detail::ContactQuery q = detail::collider_query(collider, s.x[i], s.y[i], s.z[i]);
+      const ColliderSettings& collider = (*ctx.colliders)[c].settings();
+      const detail::ContactQuery q = ctx.colliders->query(c, Vec3(s.x[i], s.y[i], s.z[i]));
       if (q.phi > kTouching) continue;
-      const Vec3 n(q.nx, q.ny, q.nz);
-      // The normal velocity that reaches the surface in one step; a particle already inside
-      // is held (0) and projected out by the collision stage, never launched out at -phi / h.
-      const double target = q.phi > 0.0 ? -q.phi / h : 0.0;
+      const Vec3 n = q.normal;
+      // The normal velocity that reaches the surface in one step, relative to the surface's
+      // own; a particle already inside is held (relative 0) and projected out by the
+      // collision stage, never launched out at -phi / h.
+      const double target = (q.phi > 0.0 ? -q.phi / h : 0.0) + n.dot(q.velocity);
       const double predicted = n.dot(v) + h * n.dot(f) / m.mass[i];
       if (predicted >= target) continue;  // stays out (or leaves) on its own
       type_[i] = kContact;
@@ -268,6 +269,8 @@ void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& 
       // contact, else what stopping its predicted approach takes.
       impulse_[i] = std::max(impulse_[i], m.mass[i] * (target - predicted));
       contact_friction_[i] = collider.friction;
+      contact_static_[i] = collider.static_friction;
+      surface_velocity_[i] = q.velocity;
       break;  // one contact constraint per particle; collide_all resolves the rest
     }
   }
@@ -276,7 +279,9 @@ void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& 
 void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   const std::size_t n = m.particle_count;
   if (contact_friction_.size() != n) {
-    for (auto* v : {&contact_friction_, &target_, &impulse_, &friction_}) v->assign(n, 0.0);
+    for (auto* v : {&contact_friction_, &contact_static_, &target_, &impulse_, &friction_})
+      v->assign(n, 0.0);
+    surface_velocity_.assign(n, Vec3::Zero());
   }
   compute_forces(m, s, ctx);
   assemble(m, s, ctx);
@@ -344,19 +349,22 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
 
 // Coulomb friction inside the solve, so that the cloth around a contact sees it. The friction
 // force -mu J/h t (t the sliding direction, J the normal impulse) is linearised about the
-// sliding velocity v_t as a tangential damping c = mu J / (h |v_t|): backward Euler then adds
-// h c = mu J / |v_t| to the contact's block in the tangent plane and -h c v_t to b. A slow
-// particle gets a large c and sticks (static friction); a fast one is slowed by at most mu J.
-// (Applying friction after the solve instead, as the explicit solvers do, stalls contact
-// particles that the solve assumed free and stretched the cloth around them by 30 % and more.)
+// sliding velocity v_t (relative to the collider's surface) as a tangential damping c = mu J / (h
+// |v_t|): backward Euler then adds h c = mu J / |v_t| to the contact's block in the tangent plane
+// and -h c v_t to b. A slow particle gets a large c and sticks (static friction); a fast one is
+// slowed by at most mu J. (Applying friction after the solve instead, as the explicit solvers do,
+// stalls contact particles that the solve assumed free and stretched the cloth around them by 30 %
+// and more.)
 void ImplicitEuler::add_friction(const Model& m, const State& s) {
-  constexpr double kSlowest = 1e-4;  // m/s: below this a particle counts as sticking
+  constexpr double kSlowest = 1e-4;   // m/s: below this a particle counts as sticking
+  constexpr double kSticking = 1e-3;  // m/s: slower than this, static friction applies
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     friction_[i] = 0.0;
     if (type_[i] != kContact || contact_friction_[i] <= 0.0 || impulse_[i] <= 0.0) continue;
-    const Vec3 v(s.vx[i], s.vy[i], s.vz[i]);
+    const Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) - surface_velocity_[i];  // relative
     const Vec3 vt = v - normal_[i].dot(v) * normal_[i];
-    const double hc = std::min(contact_friction_[i] * impulse_[i] / std::max(vt.norm(), kSlowest),
+    const double mu = vt.norm() < kSticking ? contact_static_[i] : contact_friction_[i];
+    const double hc = std::min(mu * impulse_[i] / std::max(vt.norm(), kSlowest),
                                1e3 * m.mass[i]);  // kg, capped so CG stays well conditioned
     friction_[i] = hc;
     b_[i] -= hc * vt;

@@ -40,7 +40,8 @@ class ImplicitEuler final : public Solver {
   std::vector<Vec3> b_, dv_, r_, c_, q_, s_, precond_;
   std::vector<std::uint8_t> type_;  // free, fixed, or contact with normal_ (filter S)
   std::vector<Vec3> normal_;
-  std::vector<double> contact_friction_;
+  std::vector<double> contact_friction_, contact_static_;  // kinetic and static mu
+  std::vector<Vec3> surface_velocity_;                     // m/s, of the collider at the contact
   std::vector<double> target_;    // m/s, prescribed normal velocity of a contact
   std::vector<double> impulse_;   // kg m/s, normal impulse of the contact (last step's)
   std::vector<double> friction_;  // kg, h c of the linearised friction in the tangent plane

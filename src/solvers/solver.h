@@ -14,6 +14,10 @@
 
 namespace drape {
 
+namespace detail {
+class ColliderSet;
+}
+
 // Forces of elements with several particles, per element and slot (fx[arity * k + slot]), and
 // for each particle i the slots that act on it: slot[offset[i] .. offset[i+1]), in increasing
 // order, so that a particle adds them up in a fixed order.
@@ -46,11 +50,11 @@ struct ElementForces {
 // the sums do not depend on the thread count: each spring writes its own force (pass 1), then
 // each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
-  double dt = 0.0;                // s
-  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
-  double drag = 0.0;              // N*s/m^3, air drag per unit area
-  int threads = 0;                // OpenMP threads, 0 = the runtime's default
-  const std::vector<ColliderSettings>* colliders = nullptr;  // for solvers that constrain contacts
+  double dt = 0.0;                                 // s
+  Vec3 gravity{0.0, -9.81, 0.0};                   // m/s^2
+  double drag = 0.0;                               // N*s/m^3, air drag per unit area
+  int threads = 0;                                 // OpenMP threads, 0 = the runtime's default
+  const detail::ColliderSet* colliders = nullptr;  // for solvers that constrain contacts
   double cg_tolerance = 1e-6;        // implicit Euler: relative residual at which CG stops
   int cg_max_iterations = 500;       // implicit Euler: CG iteration cap per step
   int iterations = 1;                // xpbd: constraint iterations per step

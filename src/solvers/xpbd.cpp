@@ -220,25 +220,31 @@ void Xpbd::for_each_colour(const Colouring& groups, const StepContext& ctx, Kern
 }
 
 // Contacts as position constraints: push out to the offset surface, then Coulomb friction on
-// the step's tangential displacement, capped by mu times the normal correction.
+// the step's tangential displacement relative to the collider's surface: undone while within
+// mu_s times the normal correction (static), else shortened by mu_k times it.
 void Xpbd::solve_contacts(State& s, const StepContext& ctx) {
   if (!ctx.colliders || ctx.colliders->empty()) return;
+  const detail::ColliderSet& colliders = *ctx.colliders;
+  const double h = ctx.dt;
   const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
 #pragma omp parallel for schedule(static) \
     num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     if (s.inv_mass[i] == 0.0) continue;
-    for (const ColliderSettings& c : *ctx.colliders) {
-      const detail::ContactQuery q = detail::collider_query(c, s.x[i], s.y[i], s.z[i]);
+    for (std::size_t c = 0; c < colliders.size(); ++c) {
+      const detail::ContactQuery q = colliders.query(c, Vec3(s.x[i], s.y[i], s.z[i]));
       if (q.phi >= 0.0) continue;
-      s.x[i] -= q.phi * q.nx, s.y[i] -= q.phi * q.ny, s.z[i] -= q.phi * q.nz;
-      const double mx = s.x[i] - px_[i], my = s.y[i] - py_[i], mz = s.z[i] - pz_[i];
-      const double mn = mx * q.nx + my * q.ny + mz * q.nz;
-      const double tx = mx - mn * q.nx, ty = my - mn * q.ny, tz = mz - mn * q.nz;
-      const double slide = std::sqrt(tx * tx + ty * ty + tz * tz);
+      const Vec3& nn = q.normal;
+      s.x[i] -= q.phi * nn.x(), s.y[i] -= q.phi * nn.y(), s.z[i] -= q.phi * nn.z();
+      const Vec3 m = Vec3(s.x[i] - px_[i], s.y[i] - py_[i], s.z[i] - pz_[i]) - h * q.velocity;
+      const Vec3 t = m - m.dot(nn) * nn;
+      const double slide = t.norm();
       if (slide <= 0.0) continue;
-      const double keep = std::max(0.0, 1.0 - c.friction * (-q.phi) / slide);
-      s.x[i] -= (1.0 - keep) * tx, s.y[i] -= (1.0 - keep) * ty, s.z[i] -= (1.0 - keep) * tz;
+      const ColliderSettings& cs = colliders[c].settings();
+      const double undo = slide <= cs.static_friction * (-q.phi)
+                              ? 1.0
+                              : std::min(1.0, cs.friction * (-q.phi) / slide);
+      s.x[i] -= undo * t.x(), s.y[i] -= undo * t.y(), s.z[i] -= undo * t.z();
     }
   }
 }
