@@ -63,6 +63,7 @@ add_library(drape
   src/collision/box.cpp
   src/collision/capsule.cpp
   src/collision/mesh.cpp
+  src/collision/self.cpp
   src/collision/plane.cpp
   src/collision/sphere.cpp
   src/collision/sphere_fit.cpp

@@ -54,6 +54,7 @@ namespace detail {
 class Splitter;
 class ProgressiveTearing;
 class ColliderSet;
+class SelfCollision;
 }  // namespace detail
 
 class Simulation {
@@ -103,6 +104,7 @@ class Simulation {
   std::unique_ptr<Solver> solver_;
   std::unique_ptr<StepContext> context_;
   std::unique_ptr<detail::ColliderSet> colliders_;
+  std::unique_ptr<detail::SelfCollision> self_;      // cloth against itself ([collision] self)
   std::vector<double> start_x_, start_y_, start_z_;  // positions at the start of the step
   std::vector<std::uint8_t> driven_;                 // per particle: moved by a motion this step
   std::unique_ptr<detail::Splitter> splitter_;       // mesh cutting (progressive tearing, cuts)

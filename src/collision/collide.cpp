@@ -229,7 +229,9 @@ void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3
   const double slide_len = slide.norm();
   Vec3 vt = v_rel - vn * nw;
   const double vt_len = vt.norm();
-  if (slide_len <= cs.static_friction * j) {
+  // Sticking needs both the step's motion and the velocity (which the next step's motion comes
+  // from, for integrators that move with the old velocity) within the static cone.
+  if (std::max(slide_len, vt_len * dt_) <= cs.static_friction * j) {
     b -= slide;
     vt.setZero();
   } else if (slide_len > 0.0) {

@@ -3,6 +3,7 @@
 #include <drape/simulation.h>
 
 #include "collision/collider.h"
+#include "collision/self.h"
 #include "model/angle_spring.h"
 #include "model/dihedral.h"
 #include "solvers/solver.h"
@@ -41,6 +42,8 @@ Simulation::Simulation(Settings settings)
   colliders_ = std::make_unique<detail::ColliderSet>(settings_.colliders, settings_.base_dir,
                                                      settings_.source);
   context_->colliders = colliders_.get();
+  if (settings_.collision.self)
+    self_ = std::make_unique<detail::SelfCollision>(model_, settings_.collision);
   context_->cg_tolerance = settings_.simulation.cg_tolerance;
   context_->cg_max_iterations = settings_.simulation.cg_max_iterations;
   context_->iterations = settings_.simulation.iterations;
@@ -114,10 +117,17 @@ void Simulation::stage_kinematics(double t0, double dt) {
   }
 }
 
+// Colliders, then the cloth against itself; where self-contact pushed cloth into a collider
+// (a fold lying on the ground), a last collider pass wins: colliders are hard, cloth layers
+// are corrected again at the next step.
 void Simulation::stage_collide() {
-  if (colliders_->empty()) return;
-  colliders_->collide(state_, start_x_, start_y_, start_z_, settings_.collision.continuous,
-                      context_->threads);
+  if (!colliders_->empty())
+    colliders_->collide(state_, start_x_, start_y_, start_z_, settings_.collision.continuous,
+                        context_->threads);
+  if (!self_) return;
+  self_->resolve(model_, state_, start_x_, start_y_, start_z_);
+  if (!colliders_->empty())
+    colliders_->collide(state_, start_x_, start_y_, start_z_, false, context_->threads);
 }
 
 void Simulation::stage_tear() {
@@ -139,6 +149,7 @@ void Simulation::apply_cuts(const std::vector<std::int32_t>& slots,
   context_->allocate(model_);
   solver_->prepare(model_, *context_);
   driven_.resize(model_.particle_count, 0);
+  if (self_) self_->topology_changed(model_);
 }
 
 std::size_t Simulation::cut(const Vec3& from, const Vec3& to, bool at_rest) {
@@ -260,6 +271,7 @@ FrameStats Simulation::stats() const {
   std::vector<std::int32_t> piece;
   f.pieces = detail::count_pieces(model_, state_, piece);
   f.collider_penetrations = count_penetrations();
+  f.self_intersections = detail::count_self_intersections(model_, state_);
   f.step_ms = last_frame_ms_;
   f.solver_iterations = context_->solver_iterations;
   f.solver_residual = context_->solver_residual;

@@ -312,7 +312,10 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   double delta = dot(r_, c_, partial_, ctx.threads);
   const double tol2 = ctx.cg_tolerance * ctx.cg_tolerance;
   int it = 0;
-  while (it < ctx.cg_max_iterations && delta > tol2 * delta0 && delta0 > 0.0) {
+  // Below this residual (kg m/s, squared) the system is solved to rounding: a cloth at rest
+  // has b ~ 0, and iterating on rounding noise can lose conjugacy and diverge.
+  constexpr double kFloor = 1e-32;
+  while (it < ctx.cg_max_iterations && delta > tol2 * delta0 && delta > kFloor) {
     multiply(m, ctx, c_, q_);
     filter(q_);
     const double cq = dot(c_, q_, partial_, ctx.threads);

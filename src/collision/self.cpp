@@ -1,0 +1,406 @@
+// Self-collision: candidates from a spatial hash, kept while no vertex has moved more than half
+// the search margin since they were found (so no pair outside the list can have come within the
+// thickness); each step, Gauss-Seidel sweeps over the candidates that are within the thickness.
+#include "collision/self.h"
+
+#include "collision/collider.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace drape::detail {
+
+namespace {
+
+Vec3 at(const State& s, std::int32_t i) {
+  return {s.x[i], s.y[i], s.z[i]};
+}
+Vec3 at(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+        std::int32_t i) {
+  return {x[i], y[i], z[i]};
+}
+Vec3 rest(const Model& m, std::int32_t i) {
+  return {m.rest_x[i], m.rest_y[i], m.rest_z[i]};
+}
+
+// Barycentric weights of q (a point of triangle abc).
+Vec3 barycentric(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 v0 = b - a, v1 = c - a, v2 = q - a;
+  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
+               d21 = v2.dot(v1);
+  const double den = d00 * d11 - d01 * d01;
+  if (!(den > 0.0)) return {1.0, 0.0, 0.0};
+  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  return {1.0 - v - w, v, w};
+}
+
+// Closest points of segments p1-p2 and q1-q2: parameters s, t in [0, 1] (Ericson,
+// "Real-Time Collision Detection" 5.1.9).
+void closest_segments(const Vec3& p1, const Vec3& p2, const Vec3& q1, const Vec3& q2, double& s,
+                      double& t) {
+  const Vec3 d1 = p2 - p1, d2 = q2 - q1, r = p1 - q1;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double c = d1.dot(r), b = d1.dot(d2), den = a * e - b * b;
+  s = den > 1e-12 * a * e ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+  t = e > 0.0 ? (b * s + f) / e : 0.0;
+  if (t < 0.0) {
+    t = 0.0;
+    s = a > 0.0 ? std::clamp(-c / a, 0.0, 1.0) : 0.0;
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = a > 0.0 ? std::clamp((b - c) / a, 0.0, 1.0) : 0.0;
+  }
+}
+
+double orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  return (b - a).cross(c - a).dot(d - a);
+}
+
+// Segment pq crosses the interior of triangle abc (strictly: touching does not count).
+bool segment_crosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double op = orient(a, b, c, p), oq = orient(a, b, c, q);
+  if (!((op > 0.0 && oq < 0.0) || (op < 0.0 && oq > 0.0))) return false;
+  const double s1 = orient(p, q, a, b), s2 = orient(p, q, b, c), s3 = orient(p, q, c, a);
+  return (s1 > 0.0 && s2 > 0.0 && s3 > 0.0) || (s1 < 0.0 && s2 < 0.0 && s3 < 0.0);
+}
+
+Box triangle_box(const State& s, const std::int32_t* v, double pad) {
+  const Vec3 a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
+  return {a.cwiseMin(b).cwiseMin(c) - Vec3::Constant(pad),
+          a.cwiseMax(b).cwiseMax(c) + Vec3::Constant(pad)};
+}
+
+bool overlap(const Box& a, const Box& b) {
+  return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
+}
+
+double mean_edge(const Model& m, const State& s) {
+  double sum = 0.0;
+  const std::size_t n = m.triangles.size();
+  for (std::size_t k = 0; k < n; ++k)
+    sum += (at(s, m.triangles[k]) - at(s, m.triangles[k % 3 == 2 ? k - 2 : k + 1])).norm();
+  return n > 0 ? sum / double(n) : 0.01;
+}
+
+}  // namespace
+
+// ---- spatial hash --------------------------------------------------------------------------
+
+std::int64_t SpatialHash::key(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;
+  return ((i + kBias) & kMask) << 42 | ((j + kBias) & kMask) << 21 | ((k + kBias) & kMask);
+}
+
+std::int64_t SpatialHash::key(const Vec3& p) const {
+  return key(std::int64_t(std::floor(p.x() * inv_cell_)),
+             std::int64_t(std::floor(p.y() * inv_cell_)),
+             std::int64_t(std::floor(p.z() * inv_cell_)));
+}
+
+std::size_t SpatialHash::bucket(std::int64_t key) const {
+  const std::uint64_t h = std::uint64_t(key) * 0x9E3779B97F4A7C15ull;
+  return std::size_t(h >> 32) % (start_.size() - 1);
+}
+
+void SpatialHash::build(const std::vector<Box>& boxes, double cell) {
+  inv_cell_ = 1.0 / cell;
+  std::size_t cells = 0;
+  auto range = [this](const Box& b, std::int64_t lo[3], std::int64_t hi[3]) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::int64_t(std::floor(b.lo[d] * inv_cell_));
+      hi[d] = std::int64_t(std::floor(b.hi[d] * inv_cell_));
+    }
+  };
+  for (const Box& b : boxes) {
+    std::int64_t lo[3], hi[3];
+    range(b, lo, hi);
+    cells += std::size_t((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1));
+  }
+  const std::size_t buckets = std::max<std::size_t>(64, 2 * cells);
+  start_.assign(buckets + 1, 0);
+  entries_.resize(cells);
+  fill_.resize(cells);
+  std::size_t e = 0;
+  for (std::size_t item = 0; item < boxes.size(); ++item) {
+    std::int64_t lo[3], hi[3];
+    range(boxes[item], lo, hi);
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
+          const std::int64_t c = key(i, j, k);
+          entries_[e] = {c, std::int32_t(item)};
+          fill_[e++] = std::int32_t(bucket(c));
+          ++start_[bucket(c) + 1];
+        }
+  }
+  for (std::size_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+  sorted_.resize(cells);  // counting sort by bucket, stable: items stay in order
+  next_.assign(start_.begin(), start_.end() - 1);
+  for (std::size_t k = 0; k < cells; ++k)
+    sorted_[std::size_t(next_[std::size_t(fill_[k])]++)] = entries_[k];
+  entries_.swap(sorted_);
+}
+
+template <class F>
+void SpatialHash::for_each_at(const Vec3& p, F f) const {
+  const std::int64_t c = key(p);
+  const std::size_t b = bucket(c);
+  for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k)
+    if (entries_[std::size_t(k)].key == c) f(entries_[std::size_t(k)].item);
+}
+
+template <class F>
+void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, F f) const {
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const Box& a = boxes[i];
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::int64_t(std::floor(a.lo[d] * inv_cell_));
+      hi[d] = std::int64_t(std::floor(a.hi[d] * inv_cell_));
+    }
+    for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const std::int64_t c = key(x, y, z);
+          const std::size_t b = bucket(c);
+          for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k) {
+            const Cell& e = entries_[std::size_t(k)];
+            if (e.key != c || std::size_t(e.item) <= i) continue;
+            const Box& o = boxes[std::size_t(e.item)];
+            if (!overlap(a, o)) continue;
+            // Report the pair once: in the cell holding the low corner of the overlap.
+            const Vec3 corner = a.lo.cwiseMax(o.lo);
+            if (key(corner) == c) f(std::int32_t(i), e.item);
+          }
+        }
+  }
+}
+
+// ---- intersections -------------------------------------------------------------------------
+
+std::size_t count_self_intersections(const Model& model, const State& state) {
+  const std::size_t nt = model.triangles.size() / 3;
+  if (nt < 2) return 0;
+  std::vector<Box> boxes(nt);
+  for (std::size_t t = 0; t < nt; ++t) boxes[t] = triangle_box(state, &model.triangles[3 * t], 0.0);
+  SpatialHash hash;
+  hash.build(boxes, mean_edge(model, state));
+  std::size_t count = 0;
+  hash.for_each_overlap(boxes, [&](std::int32_t t, std::int32_t u) {
+    const std::int32_t* a = &model.triangles[3 * std::size_t(t)];
+    const std::int32_t* b = &model.triangles[3 * std::size_t(u)];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (a[i] == b[j]) return;  // neighbours touch by construction
+    const Vec3 p[3] = {at(state, a[0]), at(state, a[1]), at(state, a[2])};
+    const Vec3 q[3] = {at(state, b[0]), at(state, b[1]), at(state, b[2])};
+    for (int i = 0; i < 3; ++i)
+      if (segment_crosses(p[i], p[(i + 1) % 3], q[0], q[1], q[2]) ||
+          segment_crosses(q[i], q[(i + 1) % 3], p[0], p[1], p[2])) {
+        ++count;
+        return;
+      }
+  });
+  return count;
+}
+
+// ---- contact ---------------------------------------------------------------------------------
+
+SelfCollision::SelfCollision(const Model& model, const CollisionSettings& settings)
+    : settings_(settings), reach_(2.0 * settings.self_thickness) {
+  topology_changed(model);
+}
+
+void SelfCollision::topology_changed(const Model& model) {
+  std::map<std::pair<std::int32_t, std::int32_t>, int> seen;
+  edges_.clear();
+  for (std::size_t k = 0; k < model.triangles.size(); ++k) {
+    const std::int32_t a = model.triangles[k], b = model.triangles[k % 3 == 2 ? k - 2 : k + 1];
+    if (seen.emplace(std::pair{std::min(a, b), std::max(a, b)}, 0).second) {
+      edges_.push_back(std::min(a, b));
+      edges_.push_back(std::max(a, b));
+    }
+  }
+  built_x_.clear();  // rebuild the candidates at the next step
+}
+
+void SelfCollision::rebuild(const Model& m, const State& s) {
+  ++rebuilds_;
+  built_x_ = s.x, built_y_ = s.y, built_z_ = s.z;
+  const double h = settings_.self_thickness, cell = mean_edge(m, s) + reach_;
+  const std::size_t nt = m.triangles.size() / 3;
+  vt_pairs_.clear();
+  ee_pairs_.clear();
+  // Vertex-triangle: triangles entered by their boxes grown by the reach, vertices looked up.
+  boxes_.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) boxes_[t] = triangle_box(s, &m.triangles[3 * t], reach_);
+  hash_.build(boxes_, cell);
+  for (std::int32_t p = 0; p < std::int32_t(s.x.size()); ++p) {
+    const Vec3 x = at(s, p);
+    hash_.for_each_at(x, [&](std::int32_t t) {
+      const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
+      if (v[0] == p || v[1] == p || v[2] == p) return;
+      const Box& b = boxes_[std::size_t(t)];
+      if ((x.array() < b.lo.array()).any() || (x.array() > b.hi.array()).any()) return;
+      int feature = 0;
+      const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
+      if ((x - q).norm() >= reach_) return;
+      // Pairs nearer than the thickness at rest are neighbours, not contacts.
+      const Vec3 r = rest(m, p);
+      if ((r - closest_on_triangle(r, rest(m, v[0]), rest(m, v[1]), rest(m, v[2]), feature))
+              .norm() < h)
+        return;
+      vt_pairs_.push_back(p);
+      vt_pairs_.push_back(t);
+    });
+  }
+  // Edge-edge: edges' boxes grown by half the reach, overlapping pairs.
+  const std::size_t ne = edges_.size() / 2;
+  boxes_.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const Vec3 a = at(s, edges_[2 * e]), b = at(s, edges_[2 * e + 1]);
+    boxes_[e] = {a.cwiseMin(b) - Vec3::Constant(0.5 * reach_),
+                 a.cwiseMax(b) + Vec3::Constant(0.5 * reach_)};
+  }
+  hash_.build(boxes_, cell);
+  hash_.for_each_overlap(boxes_, [&](std::int32_t e, std::int32_t f) {
+    const std::int32_t a = edges_[2 * std::size_t(e)], b = edges_[2 * std::size_t(e) + 1];
+    const std::int32_t c = edges_[2 * std::size_t(f)], d = edges_[2 * std::size_t(f) + 1];
+    if (a == c || a == d || b == c || b == d) return;
+    double u = 0.0, w = 0.0;
+    closest_segments(at(s, a), at(s, b), at(s, c), at(s, d), u, w);
+    if ((at(s, a) + u * (at(s, b) - at(s, a)) - at(s, c) - w * (at(s, d) - at(s, c))).norm() >=
+        reach_)
+      return;
+    closest_segments(rest(m, a), rest(m, b), rest(m, c), rest(m, d), u, w);
+    if ((rest(m, a) + u * (rest(m, b) - rest(m, a)) - rest(m, c) - w * (rest(m, d) - rest(m, c)))
+            .norm() < h)
+      return;
+    ee_pairs_.push_back(e);
+    ee_pairs_.push_back(f);
+  });
+}
+
+// Moves the pair's particles (idx, with barycentric weights w: positive on one side, negative
+// on the other) so that their gap along n grows by `depth`, weighted by inverse mass, and
+// stops their approach along n; Coulomb friction on the relative sliding velocity is capped
+// by the impulse (Bridson et al. 2002, section 7.2).
+void SelfCollision::apply(State& s, const std::int32_t* idx, const double* w, int count,
+                          const Vec3& n, double depth) {
+  double denom = 0.0;
+  for (int k = 0; k < count; ++k) denom += w[k] * w[k] * s.inv_mass[idx[k]];
+  if (!(denom > 0.0)) return;
+  const double lambda = depth / denom;
+  Vec3 vrel = Vec3::Zero();
+  for (int k = 0; k < count; ++k) {
+    const std::int32_t i = idx[k];
+    const double move = lambda * w[k] * s.inv_mass[i];
+    s.x[i] += move * n.x(), s.y[i] += move * n.y(), s.z[i] += move * n.z();
+    vrel += w[k] * Vec3(s.vx[i], s.vy[i], s.vz[i]);
+  }
+  const double vn = vrel.dot(n);
+  const double dvn = std::max(0.0, -vn);  // stop the approach (inelastic)
+  const Vec3 vt = vrel - vn * n;
+  const double vt_len = vt.norm();
+  Vec3 dv = dvn * n;
+  if (vt_len > 0.0) {
+    if (vt_len <= settings_.self_static_friction * dvn)
+      dv -= vt;
+    else
+      dv -= std::min(1.0, settings_.self_friction * dvn / vt_len) * vt;
+  }
+  if (dv.squaredNorm() == 0.0) return;
+  for (int k = 0; k < count; ++k) {
+    const std::int32_t i = idx[k];
+    const double share = w[k] * s.inv_mass[i] / denom;
+    s.vx[i] += share * dv.x(), s.vy[i] += share * dv.y(), s.vz[i] += share * dv.z();
+  }
+}
+
+bool SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, std::int32_t t,
+                                    const std::vector<double>& px, const std::vector<double>& py,
+                                    const std::vector<double>& pz) {
+  const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
+  const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
+  int feature = 0;
+  const Vec3 q = closest_on_triangle(x, a, b, c, feature);
+  const double h = settings_.self_thickness;
+  Vec3 d = x - q;
+  double dist = d.norm();
+  if (dist >= h) return false;
+  // The side the vertex was on at the start of the step decides the direction to push.
+  const Vec3 a0 = at(px, py, pz, v[0]), b0 = at(px, py, pz, v[1]), c0 = at(px, py, pz, v[2]);
+  const Vec3 x0 = at(px, py, pz, p);
+  const Vec3 q0 = closest_on_triangle(x0, a0, b0, c0, feature);
+  Vec3 normal = (b - a).cross(c - a);
+  const double area2 = normal.norm();
+  if (!(area2 > 0.0)) return false;
+  normal /= area2;
+  const double side = (x0 - q0).dot((b0 - a0).cross(c0 - a0)) >= 0.0 ? 1.0 : -1.0;
+  Vec3 n;
+  if (d.dot(normal) * side >= 0.0 && dist > 1e-12) {
+    n = d / dist;
+  } else {  // crossed within the step (or on the plane): back to its side
+    n = side * normal;
+    dist = d.dot(n);
+  }
+  const Vec3 wts = barycentric(q, a, b, c);
+  const std::int32_t idx[4] = {p, v[0], v[1], v[2]};
+  const double w[4] = {1.0, -wts.x(), -wts.y(), -wts.z()};
+  apply(s, idx, w, 4, n, h - dist);
+  return true;
+}
+
+bool SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
+                              const std::vector<double>& px, const std::vector<double>& py,
+                              const std::vector<double>& pz) {
+  const std::int32_t i0 = edges_[2 * std::size_t(e)], i1 = edges_[2 * std::size_t(e) + 1];
+  const std::int32_t j0 = edges_[2 * std::size_t(f)], j1 = edges_[2 * std::size_t(f) + 1];
+  const Vec3 a = at(s, i0), b = at(s, i1), c = at(s, j0), d = at(s, j1);
+  double u = 0.0, w = 0.0;
+  closest_segments(a, b, c, d, u, w);
+  const Vec3 gap = (a + u * (b - a)) - (c + w * (d - c));
+  double dist = gap.norm();
+  const double h = settings_.self_thickness;
+  if (dist >= h) return false;
+  const Vec3 a0 = at(px, py, pz, i0), b0 = at(px, py, pz, i1), c0 = at(px, py, pz, j0),
+             d0 = at(px, py, pz, j1);
+  const Vec3 gap0 = (a0 + u * (b0 - a0)) - (c0 + w * (d0 - c0));
+  Vec3 n;
+  if (gap.dot(gap0) > 0.0 && dist > 1e-12) {
+    n = gap / dist;
+  } else {  // crossed within the step: push back along the start's separation
+    const double len0 = gap0.norm();
+    if (!(len0 > 1e-12)) return false;
+    n = gap0 / len0;
+    dist = gap.dot(n);
+  }
+  const std::int32_t idx[4] = {i0, i1, j0, j1};
+  const double wt[4] = {1.0 - u, u, -(1.0 - w), -w};
+  apply(s, idx, wt, 4, n, h - dist);
+  return true;
+}
+
+void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>& px,
+                            const std::vector<double>& py, const std::vector<double>& pz) {
+  // Candidates stay valid while every vertex is within half the margin of where it was.
+  bool stale = built_x_.size() != s.x.size();
+  const double half_margin2 =
+      0.25 * (reach_ - settings_.self_thickness) * (reach_ - settings_.self_thickness);
+  for (std::size_t i = 0; i < s.x.size() && !stale; ++i) {
+    const double dx = s.x[i] - built_x_[i], dy = s.y[i] - built_y_[i], dz = s.z[i] - built_z_[i];
+    stale = dx * dx + dy * dy + dz * dz > half_margin2;
+  }
+  if (stale) rebuild(m, s);
+  for (int sweep = 0; sweep < settings_.self_iterations; ++sweep) {
+    bool any = false;
+    for (std::size_t k = 0; k < vt_pairs_.size(); k += 2)
+      any |= vertex_triangle(m, s, vt_pairs_[k], vt_pairs_[k + 1], px, py, pz);
+    for (std::size_t k = 0; k < ee_pairs_.size(); k += 2)
+      any |= edge_edge(s, ee_pairs_[k], ee_pairs_[k + 1], px, py, pz);
+    if (!any) break;
+  }
+}
+
+}  // namespace drape::detail
