@@ -12,7 +12,8 @@ add_executable(drape_tests
   bending_test.cpp
   lab_test.cpp
   tearing_test.cpp
-  contact_test.cpp)
+  contact_test.cpp
+  self_collision_test.cpp)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape GTest::gtest fmt::fmt)
 target_compile_definitions(drape_tests PRIVATE

@@ -57,8 +57,10 @@ struct Model {
 
   struct Motion {
     std::vector<std::int32_t> particles;
-    Vec3 velocity;      // m/s
-    double start, end;  // s
+    Vec3 velocity;                         // m/s
+    double start, end;                     // s
+    Vec3 angular_velocity = Vec3::Zero();  // rad/s, about `pivot` (+ velocity * (t - start))
+    Vec3 pivot = Vec3::Zero();             // m
   };
   std::vector<Motion> motions;
 };

@@ -133,13 +133,16 @@ struct PinSettings {
   std::vector<std::string> select;
 };
 
-// The selected particles move kinematically with velocity speed*direction for t in [start, end].
+// The selected particles move kinematically for t in [start, end]: with velocity
+// speed * direction, and turning at angular_velocity about pivot (which moves with them).
 struct MotionSettings {
   std::vector<std::string> select;
-  Vec3 direction{1.0, 0.0, 0.0};  // unit after validation
-  double speed = 0.1;             // m/s
-  double start = 0.0;             // s
-  double end = 1.0;               // s
+  Vec3 direction{1.0, 0.0, 0.0};         // unit after validation
+  double speed = 0.1;                    // m/s
+  Vec3 angular_velocity{0.0, 0.0, 0.0};  // rad/s, axis = direction, right-handed
+  Vec3 pivot{0.0, 0.0, 0.0};             // m, a point on the axis at `start`
+  double start = 0.0;                    // s
+  double end = 1.0;                      // s
 };
 
 enum class TearingModel : std::uint8_t { kProgressive, kThreshold };

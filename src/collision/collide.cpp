@@ -140,6 +140,16 @@ void ColliderSet::collide(State& s, const std::vector<double>& px, const std::ve
   }
 }
 
+void ColliderSet::collide_some(State& s, const std::vector<double>& px,
+                               const std::vector<double>& py, const std::vector<double>& pz,
+                               const std::vector<std::int32_t>& particles) {
+  for (std::int32_t i : particles) {
+    if (s.inv_mass[i] == 0.0) continue;
+    for (std::size_t c = 0; c < colliders_.size(); ++c)
+      collide_one(c, s, std::size_t(i), Vec3(px[i], py[i], pz[i]), false);
+  }
+}
+
 // One particle against one collider, in the collider's frame, where the collider stands still:
 // the particle moves from a (its start, seen from the start pose) to b (its end, seen from the
 // end pose), so the path a -> b is the motion relative to the collider.

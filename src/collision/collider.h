@@ -125,6 +125,10 @@ class ColliderSet {
   // moving surface). Particles are independent: the pass runs on `threads` threads.
   void collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
                const std::vector<double>& pz, bool continuous, int threads);
+  // The same, without the swept test, for the listed particles only (those that something
+  // after the first pass moved).
+  void collide_some(State& s, const std::vector<double>& px, const std::vector<double>& py,
+                    const std::vector<double>& pz, const std::vector<std::int32_t>& particles);
   // Free particles deeper than the thickness, i.e. inside a collider's surface (by 1 nm).
   std::size_t count_penetrations(const State& s) const;
 

@@ -5,6 +5,7 @@
 
 #include "collision/collider.h"
 
+#include <omp.h>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -151,8 +152,9 @@ void SpatialHash::for_each_at(const Vec3& p, F f) const {
 }
 
 template <class F>
-void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, F f) const {
-  for (std::size_t i = 0; i < boxes.size(); ++i) {
+void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, std::size_t begin,
+                                   std::size_t end, F f) const {
+  for (std::size_t i = begin; i < end; ++i) {
     const Box& a = boxes[i];
     std::int64_t lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
@@ -187,7 +189,7 @@ std::size_t count_self_intersections(const Model& model, const State& state) {
   SpatialHash hash;
   hash.build(boxes, mean_edge(model, state));
   std::size_t count = 0;
-  hash.for_each_overlap(boxes, [&](std::int32_t t, std::int32_t u) {
+  hash.for_each_overlap(boxes, 0, nt, [&](std::int32_t t, std::int32_t u) {
     const std::int32_t* a = &model.triangles[3 * std::size_t(t)];
     const std::int32_t* b = &model.triangles[3 * std::size_t(u)];
     for (int i = 0; i < 3; ++i)
@@ -225,36 +227,46 @@ void SelfCollision::topology_changed(const Model& model) {
   built_x_.clear();  // rebuild the candidates at the next step
 }
 
+// Candidates are found in fixed chunks (of vertices, of edges) on the OpenMP threads, each into
+// its own list, and joined in chunk order: the same list for any thread count.
 void SelfCollision::rebuild(const Model& m, const State& s) {
   ++rebuilds_;
   built_x_ = s.x, built_y_ = s.y, built_z_ = s.z;
   const double h = settings_.self_thickness, cell = mean_edge(m, s) + reach_;
   const std::size_t nt = m.triangles.size() / 3;
-  vt_pairs_.clear();
-  ee_pairs_.clear();
+  chunks_.resize(kChunks);
   // Vertex-triangle: triangles entered by their boxes grown by the reach, vertices looked up.
   boxes_.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) boxes_[t] = triangle_box(s, &m.triangles[3 * t], reach_);
   hash_.build(boxes_, cell);
-  for (std::int32_t p = 0; p < std::int32_t(s.x.size()); ++p) {
-    const Vec3 x = at(s, p);
-    hash_.for_each_at(x, [&](std::int32_t t) {
-      const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
-      if (v[0] == p || v[1] == p || v[2] == p) return;
-      const Box& b = boxes_[std::size_t(t)];
-      if ((x.array() < b.lo.array()).any() || (x.array() > b.hi.array()).any()) return;
-      int feature = 0;
-      const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
-      if ((x - q).norm() >= reach_) return;
-      // Pairs nearer than the thickness at rest are neighbours, not contacts.
-      const Vec3 r = rest(m, p);
-      if ((r - closest_on_triangle(r, rest(m, v[0]), rest(m, v[1]), rest(m, v[2]), feature))
-              .norm() < h)
-        return;
-      vt_pairs_.push_back(p);
-      vt_pairs_.push_back(t);
-    });
+  const std::ptrdiff_t np = std::ptrdiff_t(s.x.size());
+#pragma omp parallel for schedule(dynamic) num_threads(threads_)
+  for (std::ptrdiff_t chunk = 0; chunk < std::ptrdiff_t(kChunks); ++chunk) {
+    std::vector<std::int32_t>& out = chunks_[std::size_t(chunk)];
+    out.clear();
+    for (std::ptrdiff_t p = chunk * np / std::ptrdiff_t(kChunks);
+         p < (chunk + 1) * np / std::ptrdiff_t(kChunks); ++p) {
+      const Vec3 x = at(s, std::int32_t(p));
+      hash_.for_each_at(x, [&](std::int32_t t) {
+        const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
+        if (v[0] == p || v[1] == p || v[2] == p) return;
+        const Box& b = boxes_[std::size_t(t)];
+        if ((x.array() < b.lo.array()).any() || (x.array() > b.hi.array()).any()) return;
+        int feature = 0;
+        const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
+        if ((x - q).squaredNorm() >= reach_ * reach_) return;
+        // Pairs nearer than the thickness at rest are neighbours, not contacts.
+        const Vec3 r = rest(m, std::int32_t(p));
+        if ((r - closest_on_triangle(r, rest(m, v[0]), rest(m, v[1]), rest(m, v[2]), feature))
+                .squaredNorm() < h * h)
+          return;
+        out.push_back(std::int32_t(p));
+        out.push_back(t);
+      });
+    }
   }
+  vt_pairs_.clear();
+  for (const auto& c : chunks_) vt_pairs_.insert(vt_pairs_.end(), c.begin(), c.end());
   // Edge-edge: edges' boxes grown by half the reach, overlapping pairs.
   const std::size_t ne = edges_.size() / 2;
   boxes_.resize(ne);
@@ -264,22 +276,31 @@ void SelfCollision::rebuild(const Model& m, const State& s) {
                  a.cwiseMax(b) + Vec3::Constant(0.5 * reach_)};
   }
   hash_.build(boxes_, cell);
-  hash_.for_each_overlap(boxes_, [&](std::int32_t e, std::int32_t f) {
-    const std::int32_t a = edges_[2 * std::size_t(e)], b = edges_[2 * std::size_t(e) + 1];
-    const std::int32_t c = edges_[2 * std::size_t(f)], d = edges_[2 * std::size_t(f) + 1];
-    if (a == c || a == d || b == c || b == d) return;
-    double u = 0.0, w = 0.0;
-    closest_segments(at(s, a), at(s, b), at(s, c), at(s, d), u, w);
-    if ((at(s, a) + u * (at(s, b) - at(s, a)) - at(s, c) - w * (at(s, d) - at(s, c))).norm() >=
-        reach_)
-      return;
-    closest_segments(rest(m, a), rest(m, b), rest(m, c), rest(m, d), u, w);
-    if ((rest(m, a) + u * (rest(m, b) - rest(m, a)) - rest(m, c) - w * (rest(m, d) - rest(m, c)))
-            .norm() < h)
-      return;
-    ee_pairs_.push_back(e);
-    ee_pairs_.push_back(f);
-  });
+#pragma omp parallel for schedule(dynamic) num_threads(threads_)
+  for (std::ptrdiff_t chunk = 0; chunk < std::ptrdiff_t(kChunks); ++chunk) {
+    std::vector<std::int32_t>& out = chunks_[std::size_t(chunk)];
+    out.clear();
+    const std::size_t begin = std::size_t(chunk) * ne / kChunks,
+                      end = std::size_t(chunk + 1) * ne / kChunks;
+    hash_.for_each_overlap(boxes_, begin, end, [&](std::int32_t e, std::int32_t f) {
+      const std::int32_t a = edges_[2 * std::size_t(e)], b = edges_[2 * std::size_t(e) + 1];
+      const std::int32_t c = edges_[2 * std::size_t(f)], d = edges_[2 * std::size_t(f) + 1];
+      if (a == c || a == d || b == c || b == d) return;
+      double u = 0.0, w = 0.0;
+      closest_segments(at(s, a), at(s, b), at(s, c), at(s, d), u, w);
+      if ((at(s, a) + u * (at(s, b) - at(s, a)) - at(s, c) - w * (at(s, d) - at(s, c)))
+              .squaredNorm() >= reach_ * reach_)
+        return;
+      closest_segments(rest(m, a), rest(m, b), rest(m, c), rest(m, d), u, w);
+      if ((rest(m, a) + u * (rest(m, b) - rest(m, a)) - rest(m, c) - w * (rest(m, d) - rest(m, c)))
+              .squaredNorm() < h * h)
+        return;
+      out.push_back(e);
+      out.push_back(f);
+    });
+  }
+  ee_pairs_.clear();
+  for (const auto& c : chunks_) ee_pairs_.insert(ee_pairs_.end(), c.begin(), c.end());
 }
 
 // Moves the pair's particles (idx, with barycentric weights w: positive on one side, negative
@@ -291,6 +312,7 @@ void SelfCollision::apply(State& s, const std::int32_t* idx, const double* w, in
   double denom = 0.0;
   for (int k = 0; k < count; ++k) denom += w[k] * w[k] * s.inv_mass[idx[k]];
   if (!(denom > 0.0)) return;
+  for (int k = 0; k < count; ++k) touched_.push_back(idx[k]);
   const double lambda = depth / denom;
   Vec3 vrel = Vec3::Zero();
   for (int k = 0; k < count; ++k) {
@@ -383,24 +405,82 @@ bool SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
 }
 
 void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>& px,
-                            const std::vector<double>& py, const std::vector<double>& pz) {
-  // Candidates stay valid while every vertex is within half the margin of where it was.
+                            const std::vector<double>& py, const std::vector<double>& pz,
+                            int threads) {
+  threads_ = threads > 0 ? threads : omp_get_max_threads();
+  // Candidates stay valid while every vertex's displacement since they were found is within
+  // half the margin of one common displacement c (the mean): then no two points of the cloth
+  // have come nearer each other by more than the margin. (A sheet falling or sliding as a
+  // whole keeps its list.)
   bool stale = built_x_.size() != s.x.size();
-  const double half_margin2 =
-      0.25 * (reach_ - settings_.self_thickness) * (reach_ - settings_.self_thickness);
-  for (std::size_t i = 0; i < s.x.size() && !stale; ++i) {
-    const double dx = s.x[i] - built_x_[i], dy = s.y[i] - built_y_[i], dz = s.z[i] - built_z_[i];
-    stale = dx * dx + dy * dy + dz * dz > half_margin2;
+  const std::size_t n = s.x.size();
+  if (!stale) {
+    double cx = 0.0, cy = 0.0, cz = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      cx += s.x[i] - built_x_[i], cy += s.y[i] - built_y_[i], cz += s.z[i] - built_z_[i];
+    cx /= double(n), cy /= double(n), cz /= double(n);
+    const double margin = reach_ - settings_.self_thickness, limit = 0.25 * margin * margin;
+    for (std::size_t i = 0; i < n && !stale; ++i) {
+      const double dx = s.x[i] - built_x_[i] - cx, dy = s.y[i] - built_y_[i] - cy,
+                   dz = s.z[i] - built_z_[i] - cz;
+      stale = dx * dx + dy * dy + dz * dz > limit;
+    }
   }
   if (stale) rebuild(m, s);
-  for (int sweep = 0; sweep < settings_.self_iterations; ++sweep) {
+  touched_.clear();
+  // Which candidates are within the thickness now: read-only, so on the threads; then
+  // Gauss-Seidel sweeps over those, in list order.
+  const double h = settings_.self_thickness;
+  const std::ptrdiff_t nvt = std::ptrdiff_t(vt_pairs_.size() / 2),
+                       nee = std::ptrdiff_t(ee_pairs_.size() / 2);
+  near_.resize(std::size_t(nvt + nee));
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nvt + nee > 4096)
+  for (std::ptrdiff_t k = 0; k < nvt + nee; ++k) {
+    if (k < nvt) {
+      const std::int32_t p = vt_pairs_[2 * std::size_t(k)];
+      const std::int32_t* v = &m.triangles[3 * std::size_t(vt_pairs_[2 * std::size_t(k) + 1])];
+      int feature = 0;
+      const Vec3 x = at(s, p);
+      near_[std::size_t(k)] =
+          (x - closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature))
+              .squaredNorm() < h * h;
+      continue;
+    }
+    const std::size_t j = 2 * std::size_t(k - nvt);
+    const std::int32_t e = ee_pairs_[j], f = ee_pairs_[j + 1];
+    const Vec3 a = at(s, edges_[2 * std::size_t(e)]), b = at(s, edges_[2 * std::size_t(e) + 1]);
+    const Vec3 c = at(s, edges_[2 * std::size_t(f)]), d = at(s, edges_[2 * std::size_t(f) + 1]);
+    // Bounding spheres first: edges whose midpoints are further apart than their half
+    // lengths plus the thickness cannot be within the thickness.
+    const double r = 0.5 * ((b - a).norm() + (d - c).norm()) + h;
+    if ((0.5 * (a + b - c - d)).squaredNorm() >= r * r) {
+      near_[std::size_t(k)] = 0;
+      continue;
+    }
+    double u = 0.0, w = 0.0;
+    closest_segments(a, b, c, d, u, w);
+    near_[std::size_t(k)] = (a + u * (b - a) - c - w * (d - c)).squaredNorm() < h * h;
+  }
+  vt_active_.clear();
+  ee_active_.clear();
+  for (std::ptrdiff_t k = 0; k < nvt; ++k)
+    if (near_[std::size_t(k)] && vertex_triangle(m, s, vt_pairs_[2 * std::size_t(k)],
+                                                 vt_pairs_[2 * std::size_t(k) + 1], px, py, pz))
+      vt_active_.push_back(2 * std::size_t(k));
+  for (std::ptrdiff_t k = 0; k < nee; ++k)
+    if (near_[std::size_t(nvt + k)] &&
+        edge_edge(s, ee_pairs_[2 * std::size_t(k)], ee_pairs_[2 * std::size_t(k) + 1], px, py, pz))
+      ee_active_.push_back(2 * std::size_t(k));
+  for (int sweep = 1; sweep < settings_.self_iterations; ++sweep) {
     bool any = false;
-    for (std::size_t k = 0; k < vt_pairs_.size(); k += 2)
+    for (std::size_t k : vt_active_)
       any |= vertex_triangle(m, s, vt_pairs_[k], vt_pairs_[k + 1], px, py, pz);
-    for (std::size_t k = 0; k < ee_pairs_.size(); k += 2)
+    for (std::size_t k : ee_active_)
       any |= edge_edge(s, ee_pairs_[k], ee_pairs_[k + 1], px, py, pz);
     if (!any) break;
   }
+  std::sort(touched_.begin(), touched_.end());
+  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
 }
 
 }  // namespace drape::detail

@@ -27,9 +27,10 @@ class SpatialHash {
   // Items whose cell list holds the cell of point p.
   template <class F>
   void for_each_at(const Vec3& p, F f) const;
-  // Every unordered pair of overlapping boxes once (i < j).
+  // Every unordered pair of overlapping boxes once (i < j), for i in [begin, end).
   template <class F>
-  void for_each_overlap(const std::vector<Box>& boxes, F f) const;
+  void for_each_overlap(const std::vector<Box>& boxes, std::size_t begin, std::size_t end,
+                        F f) const;
 
  private:
   struct Cell {
@@ -59,8 +60,10 @@ class SelfCollision {
   // friction acts on their relative sliding. Serial Gauss-Seidel sweeps: the same bits for any
   // thread count.
   void resolve(const Model& model, State& s, const std::vector<double>& px,
-               const std::vector<double>& py, const std::vector<double>& pz);
+               const std::vector<double>& py, const std::vector<double>& pz, int threads);
   std::size_t candidate_rebuilds() const { return rebuilds_; }
+  // Particles the last resolve moved, sorted.
+  const std::vector<std::int32_t>& touched() const { return touched_; }
 
  private:
   void rebuild(const Model& model, const State& s);
@@ -78,8 +81,14 @@ class SelfCollision {
   std::vector<Box> boxes_;
   SpatialHash hash_;
   std::vector<std::int32_t> vt_pairs_, ee_pairs_;    // candidates, 2 ints each
+  std::vector<std::size_t> vt_active_, ee_active_;   // this step's pairs within the thickness
   std::vector<double> built_x_, built_y_, built_z_;  // positions at the last rebuild
   std::size_t rebuilds_ = 0;
+  static constexpr std::size_t kChunks = 64;       // work units of a rebuild
+  std::vector<std::vector<std::int32_t>> chunks_;  // their candidate lists
+  std::vector<std::uint8_t> near_;                 // per candidate: within the thickness now
+  int threads_ = 1;
+  std::vector<std::int32_t> touched_;
 };
 
 }  // namespace drape::detail

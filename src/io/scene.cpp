@@ -326,6 +326,10 @@ MotionSettings read_motion(const toml::table& t, const std::string& section, con
   r.read("direction", m.direction, true);
   m.direction.normalize();
   r.read("speed", m.speed, Range::non_negative());
+  r.read("angular_velocity", m.angular_velocity);
+  r.read("pivot", m.pivot);
+  if (r.has("pivot") && !r.has("angular_velocity"))
+    r.fail("pivot", "a pivot needs an angular_velocity to turn about");
   r.read("start", m.start, Range::non_negative());
   r.read("end", m.end, Range::non_negative());
   if (m.end <= m.start) r.fail("end", fmt::format("must be after start ({} s)", m.start));

@@ -431,7 +431,7 @@ Model build_model(const Settings& s) {
     const MotionSettings& ms = s.motions[i];
     m.motions.push_back(
         {select_all(m, ms.select, fmt::format("{}: motion[{}].select", s.source, i)),
-         ms.speed * ms.direction, ms.start, ms.end});
+         ms.speed * ms.direction, ms.start, ms.end, ms.angular_velocity, ms.pivot});
   }
   return m;
 }

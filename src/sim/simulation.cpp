@@ -64,7 +64,9 @@ Simulation::Simulation(Settings settings)
     extent = std::max({extent, std::abs(model_.rest_x[i]), std::abs(model_.rest_y[i]),
                        std::abs(model_.rest_z[i])});
   double fastest = 0.0;
-  for (const Model::Motion& m : model_.motions) fastest = std::max(fastest, m.velocity.norm());
+  for (const Model::Motion& m : model_.motions)
+    fastest =
+        std::max(fastest, m.velocity.norm() + m.angular_velocity.norm() * (2.0 * extent + 1.0));
   fastest = std::max(fastest, settings_.cloth.velocity.norm());
   for (const ColliderSettings& c : settings_.colliders) {  // a moving collider can fling cloth
     const ColliderMotion& m = c.motion;
@@ -99,12 +101,24 @@ void Simulation::stage_kinematics(double t0, double dt) {
       const double overlap = std::min(t0 + dt, m.end) - std::max(t0, m.start);
       if (overlap <= 0.0) continue;
       const Vec3 v = m.velocity * (overlap / dt);
+      // A turn: the velocity that lands each particle exactly on its rotated position (a
+      // chord, not the tangent, so the radius does not creep outwards).
+      const double w = m.angular_velocity.norm();
+      const Eigen::Matrix3d turn =
+          w > 0.0 ? Eigen::AngleAxisd(w * overlap, m.angular_velocity / w).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
+      const Vec3 pivot = m.pivot + m.velocity * (std::max(t0, m.start) - m.start);
       for (std::int32_t p : m.particles) {
         if (!driven_[p]) state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
         driven_[p] = 1;
-        state_.vx[p] += v.x();
-        state_.vy[p] += v.y();
-        state_.vz[p] += v.z();
+        Vec3 u = v;
+        if (w > 0.0) {
+          const Vec3 x(state_.x[p], state_.y[p], state_.z[p]);
+          u += (turn * (x - pivot) + pivot - x) / dt;
+        }
+        state_.vx[p] += u.x();
+        state_.vy[p] += u.y();
+        state_.vz[p] += u.z();
       }
     }
     for (const Model::Motion& m : model_.motions)
@@ -125,9 +139,9 @@ void Simulation::stage_collide() {
     colliders_->collide(state_, start_x_, start_y_, start_z_, settings_.collision.continuous,
                         context_->threads);
   if (!self_) return;
-  self_->resolve(model_, state_, start_x_, start_y_, start_z_);
+  self_->resolve(model_, state_, start_x_, start_y_, start_z_, context_->threads);
   if (!colliders_->empty())
-    colliders_->collide(state_, start_x_, start_y_, start_z_, false, context_->threads);
+    colliders_->collide_some(state_, start_x_, start_y_, start_z_, self_->touched());
 }
 
 void Simulation::stage_tear() {
