@@ -134,6 +134,27 @@ TEST(Cli, ScenesInfoAndBench) {
   r = run_cli("bench --grid 12 --frames 2 --repeats 1");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("particle-steps/s"), std::string::npos) << r.output;
+  r = run_cli("bench --grid 12 --frames 2 --repeats 1 --set collision.self=true");
+  EXPECT_EQ(r.code, 0) << r.output;
+  r = run_cli("bench --grid 12 --frames 2 --repeats 1 --set collision.sef=true");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("did you mean 'self'"), std::string::npos) << r.output;
+  r = run_cli("info table");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("collider:    mesh ../assets/table.obj"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("self-collision on, thickness 0.004 m"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ContactRunReportsPenetrationsAndSelfIntersections) {
+  const std::string dir = std::string(DRAPE_TEST_OUTPUT) + "/cli_fold";
+  const CliResult r = run_cli("run fold --frames 3 --force --out " + dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("self-intersect.: 0 at the end, 0 at worst"), std::string::npos)
+      << r.output;
+  std::ifstream in(dir + "/stats.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find("collider_penetrations,self_intersections"), std::string::npos) << header;
 }
 
 }  // namespace

@@ -57,6 +57,7 @@ TEST(Incline, SlidesAtGSinThetaMinusMuCosTheta) {
   const double mu = 0.2, g = 9.81;
   const double expected = g * (std::sin(kTheta) - mu * std::cos(kTheta));  // 1.512 m/s^2
   for (const std::string& solver : solver_names()) {
+    if (kSanitized && solver == "explicit-euler") continue;  // 1600 substeps: release only
     Simulation sim(load_scene("incline", incline_settings(solver, mu)));
     for (int f = 0; f < 30; ++f) sim.advance_frame();  // t = 0.5 s
     const double v1 = slope_speed(sim), t1 = sim.state().time;
@@ -69,6 +70,7 @@ TEST(Incline, SlidesAtGSinThetaMinusMuCosTheta) {
 
 TEST(Incline, AboveTanThetaItSticks) {
   for (const std::string& solver : solver_names()) {
+    if (kSanitized && solver == "explicit-euler") continue;
     Simulation sim(load_scene("incline", incline_settings(solver, 0.45)));
     const Vec3 start = centre_of_mass(sim);
     for (int f = 0; f < 120; ++f) sim.advance_frame();  // 2 s
@@ -166,6 +168,7 @@ std::size_t behind_board(const Simulation& sim) {
 
 TEST(Fast, NothingTunnelsThroughTheThinBoard) {
   for (const std::string& solver : solver_names()) {
+    if (kSanitized && solver == "explicit-euler") continue;
     std::vector<Override> o = {{"simulation.solver", solver}};
     // Stable steps for the explicit solvers; implicit Euler keeps the scene's 4 (4 cm a step).
     if (solver == "explicit-euler") o.push_back({"simulation.substeps", "1600"});

@@ -62,8 +62,9 @@ TEST(SelfCollision, EverySolverKeepsTheFoldApart) {
 TEST(SelfCollision, SameBitsOnOneAndTwoThreads) {
   std::vector<double> result[2];
   for (int threads : {1, 2}) {
-    Simulation sim(load_scene(
-        "fold", {{"simulation.threads", std::to_string(threads)}, {"simulation.duration", "1.2"}}));
+    Simulation sim(load_scene("fold", {{"simulation.threads", std::to_string(threads)},
+                                       {"cloth.grid", kSanitized ? "[21, 21]" : "[41, 41]"},
+                                       {"simulation.duration", "1.2"}}));
     for (int f = 0; f < 72; ++f) sim.advance_frame();
     for (const auto* v : {&sim.state().x, &sim.state().y, &sim.state().z, &sim.state().vx})
       result[threads - 1].insert(result[threads - 1].end(), v->begin(), v->end());
@@ -92,7 +93,7 @@ TEST(SelfCollision, KeepsTheThicknessBetweenLayers) {
   // After the fold settles, no vertex of the upper layer is nearer the lower layer's
   // triangles than a fraction of the thickness.
   Simulation sim(load_scene("fold", {{"simulation.duration", "2.0"}}));
-  for (int f = 0; f < 120; ++f) sim.advance_frame();
+  for (int f = 0; f < (kSanitized ? 90 : 120); ++f) sim.advance_frame();
   const State& s = sim.state();
   const Model& m = sim.model();
   const double h = sim.settings().collision.self_thickness;
@@ -113,6 +114,19 @@ TEST(SelfCollision, KeepsTheThicknessBetweenLayers) {
     }
   EXPECT_GT(nearest, 0.5 * h);
   EXPECT_LT(nearest, 0.1);  // and the layers do touch: the fold happened
+}
+
+TEST(SelfCollision, FollowsTheMeshWhenItTears) {
+  // A scripted cut splits the sheet while self-collision runs: the edge list and candidates
+  // follow the new mesh (particles are appended by the split).
+  Simulation sim(load_scene("notch", {{"cloth.grid", "[25, 25]"},
+                                      {"simulation.substeps", "30"},
+                                      {"collision.self", "true"},
+                                      {"simulation.duration", "1.5"}}));
+  const std::size_t before = sim.model().particle_count;
+  for (int f = 0; f < 90; ++f) sim.advance_frame();
+  EXPECT_GT(sim.model().particle_count, before);
+  EXPECT_EQ(sim.stats().self_intersections, 0u);
 }
 
 TEST(SelfCollision, SceneKeysAreValidated) {

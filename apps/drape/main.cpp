@@ -112,10 +112,14 @@ int run(const RunOptions& o) {
   const auto begin = std::chrono::steady_clock::now();
   double step_ms = 0.0;
   int done = 0;
+  std::size_t worst_penetrations = 0, worst_intersections = 0;  // over all frames
   try {
     for (int f = 1; f <= frames; ++f) {
       sim.advance_frame();
-      step_ms += write_frame(f).step_ms;
+      const FrameStats fs = write_frame(f);
+      step_ms += fs.step_ms;
+      worst_penetrations = std::max(worst_penetrations, fs.collider_penetrations);
+      worst_intersections = std::max(worst_intersections, fs.self_intersections);
       done = f;
       progress.update(f);
     }
@@ -137,7 +141,11 @@ int run(const RunOptions& o) {
     if (tearing)
       fmt::print("  edges torn:      {} ({} piece{})\n", sim.tears().size(), last.pieces,
                  last.pieces == 1 ? "" : "s");
-    fmt::print("  penetrations:    {}\n", last.collider_penetrations);
+    fmt::print("  penetrations:    {} at the end, {} at worst (particles inside a collider)\n",
+               last.collider_penetrations, worst_penetrations);
+    fmt::print("  self-intersect.: {} at the end, {} at worst (crossing triangle pairs{})\n",
+               last.self_intersections, worst_intersections,
+               settings.collision.self ? "" : "; self-collision is off");
     fmt::print("  max strain:      {:.4f}\n", last.max_strain);
     fmt::print("  output:          {}/ ({}stats.csv{})\n", dir.string(),
                write_obj_frames ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "");
@@ -146,8 +154,11 @@ int run(const RunOptions& o) {
 }
 
 int list_scenes() {
+  std::size_t width = 0;
+  for (const BuiltinScene& s : builtin_scenes()) width = std::max(width, s.name.size());
   for (const BuiltinScene& s : builtin_scenes())
-    fmt::print("{:<10} {}{}\n", s.name, s.description, s.name == kDefaultScene ? " (default)" : "");
+    fmt::print("{:<{}} {}{}\n", s.name, width, s.description,
+               s.name == kDefaultScene ? " (default)" : "");
   return 0;
 }
 
@@ -180,17 +191,46 @@ int info(const std::string& scene, const std::vector<std::string>& sets) {
              sim.dt(), s.simulation.fps, s.simulation.substeps);
   fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
   fmt::print("pinned:      {} particles\n", m.pinned.size());
+  auto vec = [](const Vec3& v) {
+    return fmt::format("({:.4g}, {:.4g}, {:.4g})", v.x(), v.y(), v.z());
+  };
   for (const ColliderSettings& c : s.colliders) {
-    if (c.type == ColliderType::kPlane)
-      fmt::print("collider:    plane through ({}, {}, {}) normal ({}, {}, {}), friction {}\n",
-                 c.point.x(), c.point.y(), c.point.z(), c.normal.x(), c.normal.y(), c.normal.z(),
-                 c.friction);
-    else
-      fmt::print(
-          "collider:    sphere centre ({:.4g}, {:.4g}, {:.4g}) radius {:.4g} m{}, friction {}\n",
-          c.center.x(), c.center.y(), c.center.z(), c.radius,
-          c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh), c.friction);
+    std::string shape;
+    switch (c.type) {
+      case ColliderType::kPlane:
+        shape = fmt::format("plane through {} normal {}", vec(c.point), vec(c.normal));
+        break;
+      case ColliderType::kSphere:
+        shape = fmt::format("sphere centre {} radius {:.4g} m{}", vec(c.center), c.radius,
+                            c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh));
+        break;
+      case ColliderType::kCapsule:
+        shape = fmt::format("capsule {} to {} radius {:.4g} m", vec(c.from), vec(c.to), c.radius);
+        break;
+      case ColliderType::kBox:
+        shape = fmt::format("box centre {} size {} rotation {} deg", vec(c.center), vec(c.size),
+                            vec(c.rotation));
+        break;
+      case ColliderType::kMesh:
+        shape = fmt::format("mesh {} x {} at {} rotation {} deg", c.mesh, c.scale, vec(c.center),
+                            vec(c.rotation));
+        break;
+    }
+    std::string motion;
+    if (!c.motion.keyframes.empty())
+      motion = fmt::format(", {} keyframes", c.motion.keyframes.size());
+    else if (c.motion.moves())
+      motion = fmt::format(", moving {} m/s, turning {} rad/s from {} s", vec(c.motion.velocity),
+                           vec(c.motion.angular_velocity), c.motion.start);
+    fmt::print("collider:    {}, friction {} (static {}), thickness {} m{}\n", shape, c.friction,
+               c.static_friction, c.thickness, motion);
   }
+  fmt::print(
+      "contact:     swept test {}; self-collision {}\n", s.collision.continuous ? "on" : "off",
+      s.collision.self
+          ? fmt::format("on, thickness {} m, friction {} (static {})", s.collision.self_thickness,
+                        s.collision.self_friction, s.collision.self_static_friction)
+          : std::string("off"));
   if (s.tearing.enabled && s.tearing.model == TearingModel::kThreshold)
     fmt::print("tearing:     threshold, max_force {} N, max_strain {}\n", s.tearing.max_force,
                s.tearing.max_strain);
@@ -215,6 +255,7 @@ struct BenchOptions {
   int threads = 0;
   int substeps = 0;  // 0: the scene's, scaled with the grid
   bool compare = false;
+  std::vector<std::string> sets;  // --set overrides, applied after the options above
 };
 
 // One timed run of `frames` frames; returns the final state, ms/frame and its stats.
@@ -319,6 +360,7 @@ int bench(const BenchOptions& o) {
   }
   if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
   if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});
+  for (const Override& extra : parse_overrides(o.sets)) sets.push_back(extra);
   const Settings s = load_scene(o.scene, sets);
   std::vector<double> ms_per_frame;
   std::size_t particles = 0, springs = 0;
@@ -395,6 +437,8 @@ int main(int argc, char** argv) {
       "run every solver to t = 1 s against a small-step reference and print a table");
   bench_cmd->add_option("--repeats", bench_opts.repeats, "repeats (the median is printed)")
       ->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--set,-s", bench_opts.sets,
+                        "override a scene key: key.path=value (e.g. collision.self=true)");
 
   CLI::App* materials_cmd = app.add_subcommand("materials", "list the material library");
 

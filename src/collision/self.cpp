@@ -93,10 +93,15 @@ std::int64_t SpatialHash::key(std::int64_t i, std::int64_t j, std::int64_t k) co
   return ((i + kBias) & kMask) << 42 | ((j + kBias) & kMask) << 21 | ((k + kBias) & kMask);
 }
 
+// The cell of coordinate x; clamped, so that a runaway simulation (coordinates of 1e100 m,
+// which the blow-up check then reports) cannot overflow the conversion.
+std::int64_t SpatialHash::cell_of(double x) const {
+  const double c = std::floor(x * inv_cell_);
+  return std::int64_t(std::clamp(std::isfinite(c) ? c : 0.0, -1e9, 1e9));
+}
+
 std::int64_t SpatialHash::key(const Vec3& p) const {
-  return key(std::int64_t(std::floor(p.x() * inv_cell_)),
-             std::int64_t(std::floor(p.y() * inv_cell_)),
-             std::int64_t(std::floor(p.z() * inv_cell_)));
+  return key(cell_of(p.x()), cell_of(p.y()), cell_of(p.z()));
 }
 
 std::size_t SpatialHash::bucket(std::int64_t key) const {
@@ -109,8 +114,8 @@ void SpatialHash::build(const std::vector<Box>& boxes, double cell) {
   std::size_t cells = 0;
   auto range = [this](const Box& b, std::int64_t lo[3], std::int64_t hi[3]) {
     for (int d = 0; d < 3; ++d) {
-      lo[d] = std::int64_t(std::floor(b.lo[d] * inv_cell_));
-      hi[d] = std::int64_t(std::floor(b.hi[d] * inv_cell_));
+      lo[d] = cell_of(b.lo[d]);
+      hi[d] = std::min(cell_of(b.hi[d]), lo[d] + kMaxSpan - 1);
     }
   };
   for (const Box& b : boxes) {
@@ -123,9 +128,11 @@ void SpatialHash::build(const std::vector<Box>& boxes, double cell) {
   entries_.resize(cells);
   fill_.resize(cells);
   std::size_t e = 0;
+  first_cell_.resize(3 * boxes.size());
   for (std::size_t item = 0; item < boxes.size(); ++item) {
     std::int64_t lo[3], hi[3];
     range(boxes[item], lo, hi);
+    for (int d = 0; d < 3; ++d) first_cell_[3 * item + std::size_t(d)] = std::int32_t(lo[d]);
     for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
         for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
@@ -158,8 +165,8 @@ void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, std::size_t be
     const Box& a = boxes[i];
     std::int64_t lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
-      lo[d] = std::int64_t(std::floor(a.lo[d] * inv_cell_));
-      hi[d] = std::int64_t(std::floor(a.hi[d] * inv_cell_));
+      lo[d] = cell_of(a.lo[d]);
+      hi[d] = std::min(cell_of(a.hi[d]), lo[d] + kMaxSpan - 1);
     }
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
@@ -169,11 +176,14 @@ void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, std::size_t be
           for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k) {
             const Cell& e = entries_[std::size_t(k)];
             if (e.key != c || std::size_t(e.item) <= i) continue;
-            const Box& o = boxes[std::size_t(e.item)];
-            if (!overlap(a, o)) continue;
-            // Report the pair once: in the cell holding the low corner of the overlap.
-            const Vec3 corner = a.lo.cwiseMax(o.lo);
-            if (key(corner) == c) f(std::int32_t(i), e.item);
+            // Report the pair once: in the cell holding the low corner of the overlap, that
+            // is where both boxes' first cells (per axis) are (integer cell coordinates).
+            const std::int32_t* o_lo = &first_cell_[3 * std::size_t(e.item)];
+            if (std::max<std::int64_t>(lo[0], o_lo[0]) != x ||
+                std::max<std::int64_t>(lo[1], o_lo[1]) != y ||
+                std::max<std::int64_t>(lo[2], o_lo[2]) != z)
+              continue;
+            if (overlap(a, boxes[std::size_t(e.item)])) f(std::int32_t(i), e.item);
           }
         }
   }
@@ -188,23 +198,31 @@ std::size_t count_self_intersections(const Model& model, const State& state) {
   for (std::size_t t = 0; t < nt; ++t) boxes[t] = triangle_box(state, &model.triangles[3 * t], 0.0);
   SpatialHash hash;
   hash.build(boxes, mean_edge(model, state));
-  std::size_t count = 0;
-  hash.for_each_overlap(boxes, 0, nt, [&](std::int32_t t, std::int32_t u) {
-    const std::int32_t* a = &model.triangles[3 * std::size_t(t)];
-    const std::int32_t* b = &model.triangles[3 * std::size_t(u)];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (a[i] == b[j]) return;  // neighbours touch by construction
-    const Vec3 p[3] = {at(state, a[0]), at(state, a[1]), at(state, a[2])};
-    const Vec3 q[3] = {at(state, b[0]), at(state, b[1]), at(state, b[2])};
-    for (int i = 0; i < 3; ++i)
-      if (segment_crosses(p[i], p[(i + 1) % 3], q[0], q[1], q[2]) ||
-          segment_crosses(q[i], q[(i + 1) % 3], p[0], p[1], p[2])) {
-        ++count;
-        return;
-      }
-  });
-  return count;
+  // In fixed chunks of triangles on the threads; the counts add up to the same integer.
+  constexpr std::ptrdiff_t kParts = 64;
+  std::size_t total = 0;
+#pragma omp parallel for schedule(dynamic) reduction(+ : total) if (nt > 4096)
+  for (std::ptrdiff_t part = 0; part < kParts; ++part) {
+    std::size_t count = 0;
+    hash.for_each_overlap(boxes, std::size_t(part) * nt / kParts,
+                          std::size_t(part + 1) * nt / kParts, [&](std::int32_t t, std::int32_t u) {
+                            const std::int32_t* a = &model.triangles[3 * std::size_t(t)];
+                            const std::int32_t* b = &model.triangles[3 * std::size_t(u)];
+                            for (int i = 0; i < 3; ++i)
+                              for (int j = 0; j < 3; ++j)
+                                if (a[i] == b[j]) return;  // neighbours touch by construction
+                            const Vec3 p[3] = {at(state, a[0]), at(state, a[1]), at(state, a[2])};
+                            const Vec3 q[3] = {at(state, b[0]), at(state, b[1]), at(state, b[2])};
+                            for (int i = 0; i < 3; ++i)
+                              if (segment_crosses(p[i], p[(i + 1) % 3], q[0], q[1], q[2]) ||
+                                  segment_crosses(q[i], q[(i + 1) % 3], p[0], p[1], p[2])) {
+                                ++count;
+                                return;
+                              }
+                          });
+    total += count;
+  }
+  return total;
 }
 
 // ---- contact ---------------------------------------------------------------------------------

@@ -37,6 +37,10 @@ class SpatialHash {
     std::int64_t key;
     std::int32_t item;
   };
+  // A box covers at most this many cells per axis (a triangle is a few cells across; only a
+  // runaway simulation has larger ones, and its pairs beyond that are not looked for).
+  static constexpr std::int64_t kMaxSpan = 32;
+  std::int64_t cell_of(double x) const;
   std::int64_t key(const Vec3& p) const;
   std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) const;
   std::size_t bucket(std::int64_t key) const;
@@ -44,6 +48,7 @@ class SpatialHash {
   std::vector<std::int32_t> start_;  // per bucket, into entries_
   std::vector<Cell> entries_, sorted_;
   std::vector<std::int32_t> fill_, next_;
+  std::vector<std::int32_t> first_cell_;  // per item: its box's lowest cell, 3 coordinates
 };
 
 // Triangle pairs that share no vertex and intersect (an edge of one crosses the other), by
