@@ -100,7 +100,7 @@ double spin(const Simulation& sim) {
 
 double spin_after(double friction, double seconds) {
   Simulation sim(
-      load_scene("rotating-sphere", {{"cloth.grid", "[21, 21]"},
+      load_scene("rotating-sphere", {{"cloth.grid", kSanitized ? "[13, 13]" : "[21, 21]"},
                                      {"simulation.substeps", "120"},
                                      {"collider.0.friction", fmt::format("{}", friction)},
                                      {"collider.0.static_friction", "0.5"}}));
@@ -112,7 +112,8 @@ double spin_after(double friction, double seconds) {
 
 TEST(RotatingSphere, FrictionTurnsTheClothWithTheSphere) {
   const double omega = 3.0;  // rad/s, the scene's sphere (about y, counter-clockwise from +y)
-  const double with = spin_after(0.4, 4.0), without = spin_after(0.0, 4.0);
+  const double seconds = kSanitized ? 2.0 : 4.0;
+  const double with = spin_after(0.4, seconds), without = spin_after(0.0, seconds);
   // Measured at 21 x 21 (and 31 x 31), 3 s after the start: 3.00 (3.00) rad/s with
   // friction 0.4, -0.004 (-0.006) rad/s without.
   EXPECT_GT(with, 0.9 * omega);
@@ -139,7 +140,7 @@ TEST(Table, NoParticleEverInsideTheTableMesh) {
   const detail::TriangleMesh table =
       detail::parse_obj(read_asset("", "../assets/table.obj", "test"), "table.obj");
   std::vector<Override> o;
-  if (kSanitized) o = {{"cloth.grid", "[31, 24]"}, {"simulation.duration", "1.0"}};
+  if (kSanitized) o = {{"cloth.grid", "[27, 21]"}, {"simulation.duration", "0.8"}};
   Simulation sim(load_scene("table", o));
   std::size_t inside = 0, over_edge = 0;
   for (int f = 0; f < sim.settings().simulation.frame_count(); ++f) {
@@ -168,7 +169,7 @@ std::size_t behind_board(const Simulation& sim) {
 
 TEST(Fast, NothingTunnelsThroughTheThinBoard) {
   for (const std::string& solver : solver_names()) {
-    if (kSanitized && solver == "explicit-euler") continue;
+    if (kSanitized && solver != "implicit-euler" && solver != "symplectic-euler") continue;
     std::vector<Override> o = {{"simulation.solver", solver}};
     // Stable steps for the explicit solvers; implicit Euler keeps the scene's 4 (4 cm a step).
     if (solver == "explicit-euler") o.push_back({"simulation.substeps", "1600"});
@@ -208,7 +209,9 @@ TEST(MeshCollider, ClosedBoxMeshMatchesTheAnalyticBox) {
     const Vec3 p(u(rng), u(rng), u(rng));
     const detail::SurfaceQuery a = mesh.distance(p), b = detail::box_distance(half, p);
     ASSERT_NEAR(a.distance, b.distance, 1e-12) << p.transpose();
-    if (std::abs(b.distance) > 1e-6) ASSERT_GT(a.normal.dot(b.normal), 0.999) << p.transpose();
+    if (std::abs(b.distance) > 1e-6) {
+      ASSERT_GT(a.normal.dot(b.normal), 0.999) << p.transpose();
+    }
   }
 }
 

@@ -26,8 +26,8 @@ std::size_t worst_intersections(const std::string& scene, std::vector<Override> 
 
 std::vector<Override> smaller(const std::string& scene) {
   if (!kSanitized) return {};
-  if (scene == "fold") return {{"simulation.duration", "1.5"}};
-  return {{"simulation.duration", "2.0"}};
+  if (scene == "fold") return {{"simulation.duration", "1.5"}, {"cloth.grid", "[21, 21]"}};
+  return {{"simulation.duration", "2.0"}, {"cloth.grid", "[31, 9]"}};
 }
 
 TEST(SelfCollision, FoldEndsWithoutIntersections) {
@@ -54,7 +54,8 @@ TEST(SelfCollision, EverySolverKeepsTheFoldApart) {
     if (solver == "explicit-euler") o.push_back({"simulation.substeps", "600"});
     if (solver == "implicit-euler") o.push_back({"simulation.substeps", "20"});
     if (solver == "xpbd") o.push_back({"simulation.substeps", "20"});
-    if (kSanitized && solver == "explicit-euler") continue;  // 600 substeps: release build only
+    // The sanitizer build checks the two solvers with their own contact constraints.
+    if (kSanitized && solver != "implicit-euler" && solver != "xpbd") continue;
     EXPECT_EQ(worst_intersections("fold", o), 0u) << solver;
   }
 }
@@ -92,7 +93,8 @@ TEST(SelfIntersections, CountsACrossingPairAndNothingElse) {
 TEST(SelfCollision, KeepsTheThicknessBetweenLayers) {
   // After the fold settles, no vertex of the upper layer is nearer the lower layer's
   // triangles than a fraction of the thickness.
-  Simulation sim(load_scene("fold", {{"simulation.duration", "2.0"}}));
+  Simulation sim(load_scene("fold", {{"simulation.duration", "2.0"},
+                                     {"cloth.grid", kSanitized ? "[21, 21]" : "[41, 41]"}}));
   for (int f = 0; f < (kSanitized ? 90 : 120); ++f) sim.advance_frame();
   const State& s = sim.state();
   const Model& m = sim.model();

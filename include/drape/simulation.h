@@ -96,6 +96,7 @@ class Simulation {
   void stage_collide();
   void stage_tear();
   void check_blow_up() const;
+  FrameStats compute_stats(bool intersections) const;
   void apply_cuts(const std::vector<std::int32_t>& slots, const std::vector<double>& loads);
 
   Settings settings_;

@@ -109,53 +109,53 @@ std::size_t SpatialHash::bucket(std::int64_t key) const {
   return std::size_t(h >> 32) % (start_.size() - 1);
 }
 
+// Each item is entered once, in the cell of its box's low corner, with cells at least as large
+// as the largest box: a box that overlaps box B then has its low corner in the cells from
+// B.lo - cell to B.hi, two or three per axis, and each pair is met once.
+// (A box larger than 8 times the hint, which only a runaway simulation makes, does not grow the
+// cells further: its pairs beyond its cell's neighbours are not looked for.)
 void SpatialHash::build(const std::vector<Box>& boxes, double cell) {
+  double largest = 0.0;
+  for (const Box& b : boxes) largest = std::max(largest, (b.hi - b.lo).maxCoeff());
+  cell = std::max(cell, std::min(8.0 * cell, largest * (1.0 + 1e-9)));
   inv_cell_ = 1.0 / cell;
-  std::size_t cells = 0;
-  auto range = [this](const Box& b, std::int64_t lo[3], std::int64_t hi[3]) {
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = cell_of(b.lo[d]);
-      hi[d] = std::min(cell_of(b.hi[d]), lo[d] + kMaxSpan - 1);
-    }
-  };
-  for (const Box& b : boxes) {
-    std::int64_t lo[3], hi[3];
-    range(b, lo, hi);
-    cells += std::size_t((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1));
-  }
-  const std::size_t buckets = std::max<std::size_t>(64, 2 * cells);
+  const std::size_t n = boxes.size();
+  const std::size_t buckets = std::max<std::size_t>(64, 2 * n);
   start_.assign(buckets + 1, 0);
-  entries_.resize(cells);
-  fill_.resize(cells);
-  std::size_t e = 0;
-  first_cell_.resize(3 * boxes.size());
-  for (std::size_t item = 0; item < boxes.size(); ++item) {
-    std::int64_t lo[3], hi[3];
-    range(boxes[item], lo, hi);
-    for (int d = 0; d < 3; ++d) first_cell_[3 * item + std::size_t(d)] = std::int32_t(lo[d]);
-    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
-          const std::int64_t c = key(i, j, k);
-          entries_[e] = {c, std::int32_t(item)};
-          fill_[e++] = std::int32_t(bucket(c));
-          ++start_[bucket(c) + 1];
-        }
+  entries_.resize(n);
+  fill_.resize(n);
+  for (std::size_t item = 0; item < n; ++item) {
+    const std::int64_t c = key(boxes[item].lo);
+    entries_[item] = {c, std::int32_t(item)};
+    fill_[item] = std::int32_t(bucket(c));
+    ++start_[std::size_t(fill_[item]) + 1];
   }
   for (std::size_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
-  sorted_.resize(cells);  // counting sort by bucket, stable: items stay in order
+  sorted_.resize(n);  // counting sort by bucket, stable: items stay in order
   next_.assign(start_.begin(), start_.end() - 1);
-  for (std::size_t k = 0; k < cells; ++k)
+  for (std::size_t k = 0; k < n; ++k)
     sorted_[std::size_t(next_[std::size_t(fill_[k])]++)] = entries_[k];
   entries_.swap(sorted_);
 }
 
 template <class F>
+void SpatialHash::for_each_near(const Box& box, F f) const {
+  const std::int64_t lo[3] = {cell_of(box.lo.x()) - 1, cell_of(box.lo.y()) - 1,
+                              cell_of(box.lo.z()) - 1};
+  const std::int64_t hi[3] = {cell_of(box.hi.x()), cell_of(box.hi.y()), cell_of(box.hi.z())};
+  for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+        const std::int64_t c = key(x, y, z);
+        const std::size_t b = bucket(c);
+        for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k)
+          if (entries_[std::size_t(k)].key == c) f(entries_[std::size_t(k)].item);
+      }
+}
+
+template <class F>
 void SpatialHash::for_each_at(const Vec3& p, F f) const {
-  const std::int64_t c = key(p);
-  const std::size_t b = bucket(c);
-  for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k)
-    if (entries_[std::size_t(k)].key == c) f(entries_[std::size_t(k)].item);
+  for_each_near(Box{p, p}, f);
 }
 
 template <class F>
@@ -163,29 +163,9 @@ void SpatialHash::for_each_overlap(const std::vector<Box>& boxes, std::size_t be
                                    std::size_t end, F f) const {
   for (std::size_t i = begin; i < end; ++i) {
     const Box& a = boxes[i];
-    std::int64_t lo[3], hi[3];
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = cell_of(a.lo[d]);
-      hi[d] = std::min(cell_of(a.hi[d]), lo[d] + kMaxSpan - 1);
-    }
-    for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
-      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
-          const std::int64_t c = key(x, y, z);
-          const std::size_t b = bucket(c);
-          for (std::int32_t k = start_[b]; k < start_[b + 1]; ++k) {
-            const Cell& e = entries_[std::size_t(k)];
-            if (e.key != c || std::size_t(e.item) <= i) continue;
-            // Report the pair once: in the cell holding the low corner of the overlap, that
-            // is where both boxes' first cells (per axis) are (integer cell coordinates).
-            const std::int32_t* o_lo = &first_cell_[3 * std::size_t(e.item)];
-            if (std::max<std::int64_t>(lo[0], o_lo[0]) != x ||
-                std::max<std::int64_t>(lo[1], o_lo[1]) != y ||
-                std::max<std::int64_t>(lo[2], o_lo[2]) != z)
-              continue;
-            if (overlap(a, boxes[std::size_t(e.item)])) f(std::int32_t(i), e.item);
-          }
-        }
+    for_each_near(a, [&](std::int32_t j) {
+      if (std::size_t(j) > i && overlap(a, boxes[std::size_t(j)])) f(std::int32_t(i), j);
+    });
   }
 }
 
@@ -330,7 +310,8 @@ void SelfCollision::apply(State& s, const std::int32_t* idx, const double* w, in
   double denom = 0.0;
   for (int k = 0; k < count; ++k) denom += w[k] * w[k] * s.inv_mass[idx[k]];
   if (!(denom > 0.0)) return;
-  for (int k = 0; k < count; ++k) touched_.push_back(idx[k]);
+  for (int k = 0; k < count; ++k)
+    if (!mark_[std::size_t(idx[k])]) mark_[std::size_t(idx[k])] = 1, touched_.push_back(idx[k]);
   const double lambda = depth / denom;
   Vec3 vrel = Vec3::Zero();
   for (int k = 0; k < count; ++k) {
@@ -445,7 +426,9 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
     }
   }
   if (stale) rebuild(m, s);
+  for (std::int32_t i : touched_) mark_[std::size_t(i)] = 0;
   touched_.clear();
+  mark_.resize(n, 0);
   // Which candidates are within the thickness now: read-only, so on the threads; then
   // Gauss-Seidel sweeps over those, in list order.
   const double h = settings_.self_thickness;
@@ -458,20 +441,23 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
       const std::int32_t p = vt_pairs_[2 * std::size_t(k)];
       const std::int32_t* v = &m.triangles[3 * std::size_t(vt_pairs_[2 * std::size_t(k) + 1])];
       int feature = 0;
-      const Vec3 x = at(s, p);
-      near_[std::size_t(k)] =
-          (x - closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature))
-              .squaredNorm() < h * h;
+      const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
+      // The triangle's box grown by the thickness first.
+      if (((x.array() + h) < a.array().min(b.array()).min(c.array())).any() ||
+          ((x.array() - h) > a.array().max(b.array()).max(c.array())).any()) {
+        near_[std::size_t(k)] = 0;
+        continue;
+      }
+      near_[std::size_t(k)] = (x - closest_on_triangle(x, a, b, c, feature)).squaredNorm() < h * h;
       continue;
     }
     const std::size_t j = 2 * std::size_t(k - nvt);
     const std::int32_t e = ee_pairs_[j], f = ee_pairs_[j + 1];
     const Vec3 a = at(s, edges_[2 * std::size_t(e)]), b = at(s, edges_[2 * std::size_t(e) + 1]);
     const Vec3 c = at(s, edges_[2 * std::size_t(f)]), d = at(s, edges_[2 * std::size_t(f) + 1]);
-    // Bounding spheres first: edges whose midpoints are further apart than their half
-    // lengths plus the thickness cannot be within the thickness.
-    const double r = 0.5 * ((b - a).norm() + (d - c).norm()) + h;
-    if ((0.5 * (a + b - c - d)).squaredNorm() >= r * r) {
+    // Boxes first: edges whose boxes are further apart than the thickness are not within it.
+    if (((a.array().min(b.array()) - h) > c.array().max(d.array())).any() ||
+        ((c.array().min(d.array()) - h) > a.array().max(b.array())).any()) {
       near_[std::size_t(k)] = 0;
       continue;
     }
@@ -497,8 +483,6 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
       any |= edge_edge(s, ee_pairs_[k], ee_pairs_[k + 1], px, py, pz);
     if (!any) break;
   }
-  std::sort(touched_.begin(), touched_.end());
-  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
 }
 
 }  // namespace drape::detail

@@ -19,14 +19,18 @@ struct Box {
 };
 
 // A uniform grid of cells hashed into a fixed table (Teschner et al. 2003, "Optimized spatial
-// hashing for collision detection of deformable objects"): each item is entered in every cell
-// its box covers. Rebuilt in place: no allocation once the table has grown.
+// hashing for collision detection of deformable objects"): each item is entered in the cell of
+// its box's low corner, cells being as large as the largest box. Rebuilt in place: no
+// allocation once the table has grown.
 class SpatialHash {
  public:
   void build(const std::vector<Box>& boxes, double cell);
-  // Items whose cell list holds the cell of point p.
+  // Items whose box may hold point p (the caller tests the box).
   template <class F>
   void for_each_at(const Vec3& p, F f) const;
+  // Items whose box may overlap `box` (the caller tests the boxes).
+  template <class F>
+  void for_each_near(const Box& box, F f) const;
   // Every unordered pair of overlapping boxes once (i < j), for i in [begin, end).
   template <class F>
   void for_each_overlap(const std::vector<Box>& boxes, std::size_t begin, std::size_t end,
@@ -37,9 +41,6 @@ class SpatialHash {
     std::int64_t key;
     std::int32_t item;
   };
-  // A box covers at most this many cells per axis (a triangle is a few cells across; only a
-  // runaway simulation has larger ones, and its pairs beyond that are not looked for).
-  static constexpr std::int64_t kMaxSpan = 32;
   std::int64_t cell_of(double x) const;
   std::int64_t key(const Vec3& p) const;
   std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) const;
@@ -48,7 +49,6 @@ class SpatialHash {
   std::vector<std::int32_t> start_;  // per bucket, into entries_
   std::vector<Cell> entries_, sorted_;
   std::vector<std::int32_t> fill_, next_;
-  std::vector<std::int32_t> first_cell_;  // per item: its box's lowest cell, 3 coordinates
 };
 
 // Triangle pairs that share no vertex and intersect (an edge of one crosses the other), by
@@ -67,7 +67,7 @@ class SelfCollision {
   void resolve(const Model& model, State& s, const std::vector<double>& px,
                const std::vector<double>& py, const std::vector<double>& pz, int threads);
   std::size_t candidate_rebuilds() const { return rebuilds_; }
-  // Particles the last resolve moved, sorted.
+  // Particles the last resolve moved, each once.
   const std::vector<std::int32_t>& touched() const { return touched_; }
 
  private:
@@ -93,7 +93,8 @@ class SelfCollision {
   std::vector<std::vector<std::int32_t>> chunks_;  // their candidate lists
   std::vector<std::uint8_t> near_;                 // per candidate: within the thickness now
   int threads_ = 1;
-  std::vector<std::int32_t> touched_;
+  std::vector<std::int32_t> touched_;  // particles moved this step, in the order first moved
+  std::vector<std::uint8_t> mark_;     // per particle: in touched_
 };
 
 }  // namespace drape::detail

@@ -215,7 +215,7 @@ void Simulation::check_blow_up() const {
                        state_.vz[i]))
       fail(fmt::format("particle {} has a non-finite position or velocity", i));
   }
-  const FrameStats s = stats();
+  const FrameStats s = compute_stats(false);  // the energies and strain, not the pairs
   if (!std::isfinite(s.total)) fail("the energy is not finite");
   if (s.kinetic > energy_limit_)
     fail(fmt::format("kinetic energy {:.3g} J is beyond what the scene can supply ({:.3g} J)",
@@ -255,6 +255,10 @@ double angle_energy(const AngleSprings& as, const State& s) {
 }  // namespace
 
 FrameStats Simulation::stats() const {
+  return compute_stats(true);
+}
+
+FrameStats Simulation::compute_stats(bool intersections) const {
   FrameStats f;
   f.frame = frame_;
   f.time = state_.time;
@@ -285,7 +289,7 @@ FrameStats Simulation::stats() const {
   std::vector<std::int32_t> piece;
   f.pieces = detail::count_pieces(model_, state_, piece);
   f.collider_penetrations = count_penetrations();
-  f.self_intersections = detail::count_self_intersections(model_, state_);
+  if (intersections) f.self_intersections = detail::count_self_intersections(model_, state_);
   f.step_ms = last_frame_ms_;
   f.solver_iterations = context_->solver_iterations;
   f.solver_residual = context_->solver_residual;
