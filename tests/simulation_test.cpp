@@ -118,6 +118,7 @@ TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
     std::vector<Override> small;
     if (kSanitized) {
       small.push_back({"cloth.grid", "[35, 35]"});
+      small.push_back({"simulation.duration", "2.5"});  // lands on the sphere and the ground
       if (solver != "implicit-euler" && solver != "xpbd")
         small.push_back({"simulation.substeps", "40"});
     }
@@ -279,8 +280,13 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
       // Explicit Euler gains energy in every undamped mode and blows up once the sheet hits the
       // sphere (frame ~16): compare it over the free fall only.
       const int frames = solver == "explicit-euler" ? 12 : kSanitized ? 18 : 30;
-      Simulation sim(load_scene(
-          "drape", with_solver(solver, {{"simulation.threads", std::to_string(threads)}})));
+      std::vector<Override> o = {{"simulation.threads", std::to_string(threads)}};
+      if (kSanitized) {  // the sanitizer build: a 35 x 35 sheet, its substeps scaled alike
+        o.push_back({"cloth.grid", "[35, 35]"});
+        if (solver != "implicit-euler" && solver != "xpbd")
+          o.push_back({"simulation.substeps", "40"});
+      }
+      Simulation sim(load_scene("drape", with_solver(solver, o)));
       for (int f = 0; f < frames; ++f) sim.advance_frame();
       const State& s = sim.state();
       for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz})
