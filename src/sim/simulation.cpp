@@ -63,15 +63,16 @@ Simulation::Simulation(Settings settings)
   for (std::size_t i = 0; i < model_.particle_count; ++i)
     extent = std::max({extent, std::abs(model_.rest_x[i]), std::abs(model_.rest_y[i]),
                        std::abs(model_.rest_z[i])});
-  double fastest = 0.0;
+  // The fastest a rigid motion moves a point within the scene's extent.
+  const auto rigid_speed = [extent](const Vec3& velocity, const Vec3& angular) {
+    return velocity.norm() + angular.norm() * (2.0 * extent + 1.0);
+  };
+  double fastest = settings_.cloth.velocity.norm();
   for (const Model::Motion& m : model_.motions)
-    fastest =
-        std::max(fastest, m.velocity.norm() + m.angular_velocity.norm() * (2.0 * extent + 1.0));
-  fastest = std::max(fastest, settings_.cloth.velocity.norm());
+    fastest = std::max(fastest, rigid_speed(m.velocity, m.angular_velocity));
   for (const ColliderSettings& c : settings_.colliders) {  // a moving collider can fling cloth
     const ColliderMotion& m = c.motion;
-    fastest = std::max(
-        fastest, 2.0 * (m.velocity.norm() + m.angular_velocity.norm() * (2.0 * extent + 1.0)));
+    fastest = std::max(fastest, 2.0 * rigid_speed(m.velocity, m.angular_velocity));
     for (std::size_t k = 1; k < m.keyframes.size(); ++k)
       fastest = std::max(fastest, 2.0 * (m.keyframes[k].offset - m.keyframes[k - 1].offset).norm() /
                                       (m.keyframes[k].time - m.keyframes[k - 1].time));
