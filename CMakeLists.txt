@@ -18,6 +18,10 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No fused multiply-add contraction: the same source gives the same bits on every build.
@@ -49,6 +53,7 @@ add_library(drape
   src/io/obj_reader.cpp
   src/io/output.cpp
   src/io/png.cpp
+  src/io/run_record.cpp
   src/model/model.cpp
   src/model/hinges.cpp
   src/model/selectors.cpp
@@ -80,9 +85,18 @@ target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CM
 target_link_libraries(drape PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus
                       tinyobjloader::tinyobjloader fmt::fmt OpenMP::OpenMP_CXX)
 
-add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp)
+# Pictures: the OpenGL renderer, shared by headless rendering (EGL) and the viewer.
+add_library(drape_render src/render/scene.cpp src/render/renderer.cpp src/render/offscreen.cpp)
+add_library(drape::render ALIAS drape_render)
+target_include_directories(drape_render PUBLIC ${CMAKE_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY fmt::fmt)
+
+add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
+               apps/drape/render_commands.cpp apps/drape/viewer.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
-target_link_libraries(drape_cli PRIVATE drape::drape CLI11::CLI11 fmt::fmt)
+target_link_libraries(drape_cli PRIVATE drape::drape drape::render CLI11::CLI11 fmt::fmt
+                      PkgConfig::GLFW PkgConfig::IMGUI PkgConfig::EPOXY)
 
 if(DRAPE_BUILD_TESTS)
   enable_testing()

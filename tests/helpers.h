@@ -70,8 +70,9 @@ struct CliResult {
   std::string output;  // stdout and stderr together
 };
 
-inline CliResult run_cli(const std::string& args) {
-  const std::string command = std::string(DRAPE_CLI) + " " + args + " 2>&1";
+// A shell command line, stdout and stderr together.
+inline CliResult run_shell(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   CliResult r{-1, ""};
   std::FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -80,6 +81,10 @@ inline CliResult run_cli(const std::string& args) {
   const int status = pclose(pipe);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline CliResult run_cli(const std::string& args) {
+  return run_shell(std::string(DRAPE_CLI) + " " + args);
 }
 
 // A fresh, empty folder under the build tree for one test (never in the source tree, whatever

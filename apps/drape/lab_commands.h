@@ -12,6 +12,9 @@ int list_materials();
 // Makes `dir` ready for outputs: created if missing; if not empty, refused unless `force`, and
 // then only drape's own files in it are removed (main.cpp).
 void prepare_output(const std::filesystem::path& dir, bool force);
+// Makes `dir` (a run folder's render/) ready for pictures: created if missing, and drape's own
+// frame_NNNN.png in it removed; nothing else is touched.
+void prepare_pictures(const std::filesystem::path& dir);
 
 struct CantileverOptions {
   std::string material;

@@ -3,6 +3,8 @@
 
 #include "lab_commands.h"
 #include "progress.h"
+#include "render_commands.h"
+#include "viewer.h"
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -40,7 +42,13 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
 bool is_drape_output(const fs::path& p) {
   const std::string name = p.filename().string();
   return name == "stats.csv" || name == "tears.csv" || name == "shadow.png" ||
+         name == "preview.png" || name == "run.toml" || name == "video.mp4" ||
          (name.starts_with("frame_") && (name.ends_with(".obj") || name.ends_with(".obj.part")));
+}
+
+bool is_drape_picture(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.starts_with("frame_") && (name.ends_with(".png") || name.ends_with(".png.part"));
 }
 
 }  // namespace
@@ -60,10 +68,20 @@ void cli::prepare_output(const fs::path& dir, bool force) {
                               dir.string()));
     for (const auto& entry : fs::directory_iterator(dir))
       if (entry.is_regular_file() && is_drape_output(entry.path())) fs::remove(entry.path());
+    if (fs::is_directory(dir / "render", ec)) cli::prepare_pictures(dir / "render");
   }
   fs::create_directories(dir, ec);
   if (ec)
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+}
+
+void cli::prepare_pictures(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot create the folder", dir.string()));
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && is_drape_picture(entry.path())) fs::remove(entry.path());
 }
 
 namespace {
@@ -77,6 +95,7 @@ struct RunOptions {
   std::vector<std::string> sets;
   bool force = false;
   bool quiet = false;
+  bool render = false;  // every written frame as a picture, and a video
 };
 
 int run(const RunOptions& o) {
@@ -94,6 +113,19 @@ int run(const RunOptions& o) {
     fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
                settings.name, settings.source, model.particle_count, model.springs.size(), frames,
                settings.simulation.fps, sim.dt(), settings.simulation.solver);
+  RunRecord record;
+  record.scene = settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string();
+  record.sets = o.sets;
+  record.frames = frames;
+  record.every = every;
+  record.fps = settings.simulation.fps;
+  write_run_record((dir / "run.toml").string(), record);
+  std::unique_ptr<cli::FrameRenderer> pictures;
+  if (o.render) {
+    cli::prepare_pictures(dir / "render");
+    pictures = std::make_unique<cli::FrameRenderer>(settings, sim, settings.render.width,
+                                                    settings.render.height);
+  }
   StatsWriter stats((dir / "stats.csv").string());
   const bool tearing = settings.tearing.enabled || !settings.cuts.empty();
   std::unique_ptr<TearWriter> tears;
@@ -102,6 +134,8 @@ int run(const RunOptions& o) {
   auto write_frame = [&](int f) {
     if (write_obj_frames && f % every == 0)
       write_obj((dir / frame_file_name(f)).string(), model, sim.state());
+    if (pictures && f % every == 0)
+      write_png_rgb((dir / "render" / picture_file_name(f)).string(), pictures->render(sim));
     const FrameStats frame_stats = sim.stats();
     stats.write(frame_stats);
     if (tears) tears->write(sim.tears());
@@ -133,6 +167,9 @@ int run(const RunOptions& o) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   const FrameStats last = sim.stats();
+  cli::write_preview(settings, sim, dir / "preview.png");
+  const bool video = pictures && frames > 1 &&
+                     cli::encode_video(dir, double(settings.simulation.fps) / double(every));
   if (!o.quiet) {
     fmt::print("  frames:          {} ({:.3g} s simulated)\n", frames, last.time);
     fmt::print("  wall time:       {:.2f} s ({:.2f} ms/frame stepping, {:.2f} ms/frame in all)\n",
@@ -147,8 +184,12 @@ int run(const RunOptions& o) {
                last.self_intersections, worst_intersections,
                settings.collision.self ? "" : "; self-collision is off");
     fmt::print("  max strain:      {:.4f}\n", last.max_strain);
-    fmt::print("  output:          {}/ ({}stats.csv{})\n", dir.string(),
-               write_obj_frames ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "");
+    fmt::print("  output:          {}/ ({}stats.csv{}, run.toml{})\n", dir.string(),
+               write_obj_frames ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "",
+               fs::exists(dir / "preview.png") ? ", preview.png" : "");
+    if (pictures)
+      fmt::print("  pictures:        {}/render/frame_NNNN.png{}\n", dir.string(),
+                 video ? fmt::format(", {}/video.mp4", dir.string()) : "");
   }
   return 0;
 }
@@ -408,6 +449,40 @@ int main(int argc, char** argv) {
                       "override a scene key: key.path=value (repeatable)");
   run_cmd->add_flag("--force,-f", run_opts.force, "replace drape outputs in a non-empty folder");
   run_cmd->add_flag("--quiet,-q", run_opts.quiet, "no progress bar and no summary");
+  run_cmd->add_flag("--render,-r", run_opts.render,
+                    "also render every written frame to render/frame_NNNN.png and, with "
+                    "ffmpeg, video.mp4");
+
+  cli::RenderOptions render_opts;
+  CLI::App* render_cmd = app.add_subcommand(
+      "render", "render a finished run folder's frames to PNG pictures and an MP4 video");
+  render_cmd->add_option("dir", render_opts.dir, "the run's output folder")->required();
+  render_cmd->add_flag("--force,-f", render_opts.force, "replace pictures rendered earlier");
+  render_cmd->add_option("--width", render_opts.width, "picture width (default: [render] width)")
+      ->check(CLI::Range(16, 8192));
+  render_cmd
+      ->add_option("--height", render_opts.height, "picture height (default: [render] height)")
+      ->check(CLI::Range(16, 8192));
+  render_cmd->add_flag("!--no-video", render_opts.video, "PNG pictures only, no MP4");
+
+  cli::ViewOptions view_opts;
+  CLI::App* view_cmd = app.add_subcommand("view", "open a scene in the interactive viewer");
+  view_cmd->add_option("scene", view_opts.scene, "scene file or built-in name (default: drape)");
+  view_cmd->add_option("--set,-s", view_opts.sets, "override a scene key: key.path=value");
+  CLI::Option* view_frames =
+      view_cmd
+          ->add_option("--frames", view_opts.frames,
+                       "show this many frames, then exit (for scripts and tests; default: until "
+                       "closed)")
+          ->check(CLI::PositiveNumber);
+  view_cmd
+      ->add_option("--screenshot", view_opts.screenshot,
+                   "write a PNG of the window at the last of --frames")
+      ->needs(view_frames);
+  view_cmd->add_option("--script", view_opts.script,
+                       "a file of timed inputs to play (see docs/viewer.md)");
+  view_cmd->add_option("--width", view_opts.width, "window width")->check(CLI::Range(64, 8192));
+  view_cmd->add_option("--height", view_opts.height, "window height")->check(CLI::Range(64, 8192));
 
   CLI::App* scenes_cmd = app.add_subcommand("scenes", "list the built-in scenes");
 
@@ -474,6 +549,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run_cmd) return run(run_opts);
+    if (*render_cmd) return cli::render_folder(render_opts);
+    if (*view_cmd) return cli::view(view_opts);
     if (*scenes_cmd) return list_scenes();
     if (*info_cmd) return info(info_scene, info_sets);
     if (*bench_cmd) return bench(bench_opts);

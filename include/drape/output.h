@@ -17,6 +17,8 @@ void write_obj(const std::string& path, const Model& model, const State& state);
 
 // Faces whose edges all still hold a spring (the ones write_obj keeps).
 std::size_t intact_triangle_count(const Model& model, const State& state);
+// Whether triangle t's edges all still hold a spring.
+bool triangle_intact(const Model& model, const State& state, std::size_t t);
 
 // A CSV file written row by row and flushed after each write, so that a stopped run leaves a
 // valid file. Throws Error(kIo) when it cannot be opened or written.
@@ -61,7 +63,36 @@ class TearWriter {
 void write_png_gray(const std::string& path, int width, int height,
                     const std::vector<std::uint8_t>& pixels);
 
+// 8-bit RGB pixels, row 0 at the top.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+};
+
+// Writes an RGB image as PNG, atomically. Throws Error(kIo).
+void write_png_rgb(const std::string& path, const Image& image);
+
+// run.toml: what made a run folder, so that `drape render` can rebuild its scene.
+struct RunRecord {
+  std::string scene;              // scene file (absolute path) or built-in name
+  std::vector<std::string> sets;  // the run's --set overrides, in order
+  int frames = 0;                 // frames 0 .. frames were computed
+  int every = 1;                  // an OBJ every `every` frames
+  int fps = 60;                   // frames per second of simulated time
+};
+// Throws Error(kIo).
+void write_run_record(const std::string& path, const RunRecord& record);
+// Throws Error(kIo) for a missing file, Error(kInput) for a malformed one (naming file:line).
+RunRecord read_run_record(const std::string& path);
+
+// Reads an OBJ frame written by write_obj: positions and triangles. Throws Error(kIo) for a
+// missing file, Error(kInput) for a malformed one.
+void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
+                    std::vector<std::int32_t>& triangles);
+
 // The name of frame `frame`'s OBJ inside the output folder ("frame_0042.obj").
 std::string frame_file_name(int frame);
+// The name of frame `frame`'s picture inside the output folder's render/ ("frame_0042.png").
+std::string picture_file_name(int frame);
 
 }  // namespace drape

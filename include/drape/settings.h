@@ -177,6 +177,21 @@ struct OutputSettings {
   int every = 1;    // write an OBJ every N frames (stats.csv gets every frame)
 };
 
+// Pictures: `drape run` (its preview.png, and every frame with --render), `drape render` and
+// the viewer. Colours are RGB in [0, 1].
+struct RenderSettings {
+  int width = 1280;                   // pixels
+  int height = 720;                   // pixels
+  std::optional<Vec3> eye;            // m, camera position; default: fitted to the scene
+  std::optional<Vec3> target;         // m, the point looked at; default: the centre of the scene
+  double fov = 35.0;                  // degrees, vertical field of view
+  Vec3 front{0.78, 0.22, 0.20};       // cloth, front side (the side its normals face)
+  Vec3 back{0.92, 0.78, 0.48};        // cloth, back side
+  Vec3 background{0.62, 0.70, 0.80};  // sky at the horizon
+  bool shadows = true;                // shadow of the cloth and colliders from the key light
+  int samples = 4;                    // multisampling (antialiasing), 1 = off
+};
+
 struct Settings {
   std::string name = "scene";  // scene name (file stem or built-in name)
   std::string description;     // one line, shown by `drape scenes`
@@ -192,6 +207,7 @@ struct Settings {
   TearingSettings tearing;
   std::vector<CutSettings> cuts;
   OutputSettings output;
+  RenderSettings render;
 };
 
 }  // namespace drape

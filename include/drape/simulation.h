@@ -79,6 +79,26 @@ class Simulation {
   // cloth where it is now, or at rest if `at_rest`), splitting the mesh there; the viewer's
   // mouse cut and the scene's [[cut]] use it. Returns the edges cut (0 if none could be).
   std::size_t cut(const Vec3& from, const Vec3& to, bool at_rest = false);
+  // Interaction (the viewer). A grab pulls one particle towards `target` with a damped spring
+  // stiff enough to carry the whole cloth (its weight stretches the spring by 5 cm), solved
+  // implicitly for that particle each step so that it is stable at any time step.
+  void grab(std::int32_t particle, const Vec3& target);
+  void release() { grabbed_ = -1; }
+  std::int32_t grabbed() const { return grabbed_; }
+  // Holds a particle where it is, or frees it.
+  void set_pinned(std::int32_t particle, bool pinned);
+  bool is_pinned(std::int32_t particle) const;
+  // Moves the particles at `velocity` (m/s) for `duration` seconds from now, as a scripted
+  // motion does (the report's corner moved in a chosen direction).
+  void move(const std::vector<std::int32_t>& particles, const Vec3& velocity, double duration);
+  // Takes the positions, velocities, pins and time of another simulation of the same cloth, so
+  // that settings can change during a run. False (and nothing taken) when the cloths differ:
+  // another particle or triangle count, as after a tear.
+  bool continue_from(const Simulation& other);
+  // The particle nearest to where the ray origin + s dir (s > 0) first hits the cloth's
+  // triangles, or -1; `hit` receives the point.
+  std::int32_t pick(const Vec3& origin, const Vec3& dir, Vec3* hit = nullptr) const;
+
   // Every edge torn or cut so far, in order.
   const std::vector<TearEvent>& tears() const { return tears_; }
   // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
@@ -118,6 +138,9 @@ class Simulation {
   double last_frame_ms_ = 0.0;
   int frame_ = 0;
   std::int64_t steps_ = 0;  // steps taken; time = steps * dt
+  std::int32_t grabbed_ = -1;
+  Vec3 grab_target_ = Vec3::Zero();
+  double grab_stiffness_ = 0.0;  // N/m
 };
 
 }  // namespace drape

@@ -86,7 +86,8 @@ class Collider {
   // Where the shape is at time t: shape frame -> world.
   Pose pose_at(double t) const;
   bool moves() const { return settings_.motion.moves(); }
-  bool cached() const { return mesh_ != nullptr; }  // queries costly enough to cache clearance
+  bool cached() const { return mesh_ != nullptr; }       // queries costly enough to cache clearance
+  const MeshShape* mesh() const { return mesh_.get(); }  // the mesh shape, or null
 
  private:
   ColliderSettings settings_;

@@ -9,8 +9,6 @@
 
 namespace drape {
 
-namespace {
-
 bool triangle_intact(const Model& m, const State& s, std::size_t t) {
   for (int e = 0; e < 3; ++e) {
     const std::int32_t spring = m.triangle_springs[3 * t + std::size_t(e)];
@@ -19,10 +17,12 @@ bool triangle_intact(const Model& m, const State& s, std::size_t t) {
   return true;
 }
 
-}  // namespace
-
 std::string frame_file_name(int frame) {
   return fmt::format("frame_{:04d}.obj", frame);
+}
+
+std::string picture_file_name(int frame) {
+  return fmt::format("frame_{:04d}.png", frame);
 }
 
 std::size_t intact_triangle_count(const Model& model, const State& state) {

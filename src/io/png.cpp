@@ -18,18 +18,34 @@
 
 namespace drape {
 
-void write_png_gray(const std::string& path, int width, int height,
-                    const std::vector<std::uint8_t>& pixels) {
-  if (width <= 0 || height <= 0 || pixels.size() != std::size_t(width) * std::size_t(height))
+namespace {
+
+// Written beside the target and renamed, so that a stopped run never leaves half a picture.
+void write_png(const std::string& path, int width, int height, int channels,
+               const std::vector<std::uint8_t>& pixels) {
+  if (width <= 0 || height <= 0 ||
+      pixels.size() != std::size_t(width) * std::size_t(height) * std::size_t(channels))
     throw Error(ErrorKind::kIo, fmt::format("{}: bad image size {} x {}", path, width, height));
   const std::string tmp = path + ".part";
-  if (!stbi_write_png(tmp.c_str(), width, height, 1, pixels.data(), width))
+  stbi_write_png_compression_level = 5;  // of 9: a little larger, twice as fast as the default 8
+  if (!stbi_write_png(tmp.c_str(), width, height, channels, pixels.data(), width * channels))
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot write the PNG", tmp));
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec)
     throw Error(ErrorKind::kIo,
                 fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+}
+
+}  // namespace
+
+void write_png_gray(const std::string& path, int width, int height,
+                    const std::vector<std::uint8_t>& pixels) {
+  write_png(path, width, height, 1, pixels);
+}
+
+void write_png_rgb(const std::string& path, const Image& image) {
+  write_png(path, image.width, image.height, 3, image.rgb);
 }
 
 }  // namespace drape

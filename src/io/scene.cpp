@@ -24,9 +24,9 @@ using detail::TableReader;
 
 namespace {
 
-const std::vector<std::string> kSections = {"description", "simulation", "cloth", "material",
-                                            "collider",    "collision",  "pin",   "motion",
-                                            "tearing",     "cut",        "output"};
+const std::vector<std::string> kSections = {"description", "simulation", "cloth",  "material",
+                                            "collider",    "collision",  "pin",    "motion",
+                                            "tearing",     "cut",        "output", "render"};
 
 const toml::table& section_table(const toml::table& root, const std::string& key,
                                  const std::string& source) {
@@ -422,6 +422,35 @@ void read_output(const toml::table& t, const std::string& source, OutputSettings
   r.finish();
 }
 
+void read_render(const toml::table& t, const std::string& source, RenderSettings& o) {
+  TableReader r(t, "render", source);
+  r.read("width", o.width, Range::closed(16, 8192));
+  r.read("height", o.height, Range::closed(16, 8192));
+  if (r.has("eye")) {
+    Vec3 eye;
+    r.read("eye", eye);
+    o.eye = eye;
+  }
+  if (r.has("target")) {
+    Vec3 target;
+    r.read("target", target);
+    o.target = target;
+  }
+  if (o.eye && o.target && (*o.eye - *o.target).norm() == 0.0)
+    r.fail("target", "the camera's eye and target are the same point");
+  r.read("fov", o.fov, {1.0, 170.0, false, false});
+  for (auto [key, colour] : {std::pair{"front", &o.front}, std::pair{"back", &o.back},
+                             std::pair{"background", &o.background}}) {
+    r.read(key, *colour);
+    for (int k = 0; k < 3; ++k)
+      if (!((*colour)[k] >= 0.0 && (*colour)[k] <= 1.0))
+        r.fail(key, "a colour is three numbers in [0, 1] (red, green, blue)");
+  }
+  r.read("shadows", o.shadows);
+  r.read("samples", o.samples, Range::closed(1, 16));
+  r.finish();
+}
+
 // Walks `path` ("collider.0.friction") into the document, creating tables as needed, and sets
 // the value. Array segments are indices.
 void apply_override(toml::table& root, const Override& o) {
@@ -526,6 +555,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   for (std::size_t i = 0; i < cuts.size(); ++i)
     s.cuts.push_back(read_cut(*cuts[i], fmt::format("cut[{}]", i), source));
   read_output(section_table(root, "output", source), source, s.output);
+  read_render(section_table(root, "render", source), source, s.render);
   check_inextensible(root, s);
   return s;
 }

@@ -86,6 +86,7 @@ Simulation::Simulation(Settings settings)
   std::stable_sort(settings_.cuts.begin(), settings_.cuts.end(),
                    [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
   energy_limit_ = 1e3 * model_.total_mass * (g * (2.0 * extent + 10.0) + fastest * fastest + 1.0);
+  grab_stiffness_ = model_.total_mass * std::max(g, 9.81) / 0.05;
 }
 
 Simulation::~Simulation() = default;
@@ -175,6 +176,107 @@ std::size_t Simulation::cut(const Vec3& from, const Vec3& to, bool at_rest) {
   return tears_.size() - before;
 }
 
+void Simulation::grab(std::int32_t particle, const Vec3& target) {
+  if (particle < 0 || std::size_t(particle) >= model_.particle_count)
+    throw Error(ErrorKind::kInput, fmt::format("grab: no particle {}", particle));
+  grabbed_ = particle;
+  grab_target_ = target;
+}
+
+bool Simulation::is_pinned(std::int32_t particle) const {
+  return std::binary_search(model_.pinned.begin(), model_.pinned.end(), particle);
+}
+
+void Simulation::set_pinned(std::int32_t particle, bool pinned) {
+  if (particle < 0 || std::size_t(particle) >= model_.particle_count)
+    throw Error(ErrorKind::kInput, fmt::format("pin: no particle {}", particle));
+  const auto at = std::lower_bound(model_.pinned.begin(), model_.pinned.end(), particle);
+  const bool was = at != model_.pinned.end() && *at == particle;
+  const auto p = std::size_t(particle);
+  if (pinned && !was) {
+    model_.pinned.insert(at, particle);
+    state_.inv_mass[p] = 0.0;
+    state_.vx[p] = state_.vy[p] = state_.vz[p] = 0.0;
+  } else if (!pinned && was) {
+    model_.pinned.erase(at);
+    if (!driven_[p]) state_.inv_mass[p] = 1.0 / model_.mass[p];
+  }
+}
+
+void Simulation::move(const std::vector<std::int32_t>& particles, const Vec3& velocity,
+                      double duration) {
+  for (std::int32_t p : particles)
+    if (p < 0 || std::size_t(p) >= model_.particle_count)
+      throw Error(ErrorKind::kInput, fmt::format("move: no particle {}", p));
+  // Motions over for a whole step have released their particles: drop them.
+  const double dt = settings_.simulation.dt();
+  std::erase_if(model_.motions, [&](const Model::Motion& m) { return m.end <= state_.time - dt; });
+  model_.motions.push_back({particles, velocity, state_.time, state_.time + duration});
+}
+
+bool Simulation::continue_from(const Simulation& other) {
+  if (other.model_.particle_count != model_.particle_count ||
+      other.model_.triangles.size() != model_.triangles.size())
+    return false;
+  for (auto [to, from] : {std::pair{&state_.x, &other.state_.x},
+                          {&state_.y, &other.state_.y},
+                          {&state_.z, &other.state_.z},
+                          {&state_.vx, &other.state_.vx},
+                          {&state_.vy, &other.state_.vy},
+                          {&state_.vz, &other.state_.vz}})
+    *to = *from;
+  if (other.state_.broken.size() == state_.broken.size())  // threshold tearing's broken springs
+    for (std::size_t e = 0; e < state_.broken.size(); ++e)
+      if (other.state_.broken[e] && !state_.broken[e]) {
+        state_.broken[e] = 1;
+        state_.stiffness[e] = state_.damping[e] = 0.0;
+        ++state_.broken_count;
+      }
+  for (std::int32_t p : model_.pinned) state_.inv_mass[std::size_t(p)] = 1.0 / model_.mass[p];
+  model_.pinned = other.model_.pinned;
+  for (std::int32_t p : model_.pinned) state_.inv_mass[std::size_t(p)] = 0.0;
+  steps_ = std::llround(other.state_.time / dt());
+  state_.time = double(steps_) * dt();
+  frame_ = other.frame_;
+  return true;
+}
+
+std::int32_t Simulation::pick(const Vec3& origin, const Vec3& dir, Vec3* hit) const {
+  // Moller & Trumbore 1997: ray against each intact triangle, the nearest hit wins.
+  double best = 1e300;
+  std::int32_t nearest = -1;
+  const State& s = state_;
+  const auto at = [&s](std::int32_t i) {
+    return Vec3(s.x[std::size_t(i)], s.y[std::size_t(i)], s.z[std::size_t(i)]);
+  };
+  for (std::size_t t = 0; t < model_.triangles.size() / 3; ++t) {
+    bool intact = true;
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t spring = model_.triangle_springs[3 * t + std::size_t(e)];
+      intact = intact && !(spring >= 0 && s.broken[std::size_t(spring)]);
+    }
+    if (!intact) continue;
+    const std::int32_t* v = &model_.triangles[3 * t];
+    const Vec3 a = at(v[0]), e1 = at(v[1]) - a, e2 = at(v[2]) - a;
+    const Vec3 p = dir.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-18) continue;
+    const Vec3 q = origin - a;
+    const double u = q.dot(p) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const Vec3 r = q.cross(e1);
+    const double w = dir.dot(r) / det;
+    if (w < 0.0 || u + w > 1.0) continue;
+    const double dist = e2.dot(r) / det;
+    if (dist <= 0.0 || dist >= best) continue;
+    best = dist;
+    const double bary[3] = {1.0 - u - w, u, w};
+    nearest = v[std::max_element(bary, bary + 3) - bary];
+  }
+  if (hit && nearest >= 0) *hit = origin + best * dir;
+  return nearest;
+}
+
 void Simulation::step() {
   const double dt = settings_.simulation.dt();
   while (next_cut_ < settings_.cuts.size() &&
@@ -183,6 +285,17 @@ void Simulation::step() {
     cut(c.from, c.to, true);
   }
   stage_kinematics(state_.time, dt);
+  if (grabbed_ >= 0 && std::size_t(grabbed_) < model_.particle_count &&
+      state_.inv_mass[std::size_t(grabbed_)] > 0.0) {
+    // The grab spring k (target - x) - c v on this particle alone, by backward Euler:
+    // (m + h c + h^2 k) v' = m v + h k (target - x), critically damped (c = 2 sqrt(k m)).
+    const auto p = std::size_t(grabbed_);
+    const double m = model_.mass[p], k = grab_stiffness_, c = 2.0 * std::sqrt(k * m);
+    const Vec3 x(state_.x[p], state_.y[p], state_.z[p]);
+    const Vec3 v(state_.vx[p], state_.vy[p], state_.vz[p]);
+    const Vec3 v1 = (m * v + dt * k * (grab_target_ - x)) / (m + dt * c + dt * dt * k);
+    state_.vx[p] = v1.x(), state_.vy[p] = v1.y(), state_.vz[p] = v1.z();
+  }
   colliders_->begin_step(state_.time, double(steps_ + 1) * dt);
   start_x_ = state_.x, start_y_ = state_.y, start_z_ = state_.z;  // same size: no allocation
   solver_->advance(model_, state_, *context_);

@@ -1,0 +1,46 @@
+// Pictures from the command line: `drape render`, `drape run --render` and the preview
+// picture every run ends with (apps/drape/render_commands.cpp).
+#pragma once
+
+#include <drape/render.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace drape::cli {
+
+struct RenderOptions {
+  std::string dir;            // a finished `drape run` folder
+  bool force = false;         // replace earlier pictures
+  bool video = true;          // also an MP4 when ffmpeg is there
+  int width = 0, height = 0;  // 0: the scene's [render] size
+};
+int render_folder(const RenderOptions& o);
+
+// Renders frames of a running simulation into DIR/render/frame_NNNN.png with one camera.
+class FrameRenderer {
+ public:
+  FrameRenderer(const Settings& settings, const Simulation& sim, int width, int height);
+  ~FrameRenderer();
+  Image render(const Simulation& sim);
+  // The cloth as read from an OBJ frame, at time t.
+  Image render(const std::vector<Vec3>& positions, const std::vector<std::int32_t>& triangles,
+               double t);
+
+ private:
+  Settings settings_;
+  RenderCamera camera_;
+  std::unique_ptr<OffscreenRenderer> renderer_;
+};
+
+// DIR/render/frame_*.png into DIR/video.mp4 with ffmpeg; false (and a warning) when ffmpeg is
+// missing or fails.
+bool encode_video(const std::filesystem::path& dir, double fps);
+
+// The preview picture of the simulation's current state; a warning instead of an error when no
+// OpenGL context can be made (the run's other outputs stand).
+void write_preview(const Settings& settings, const Simulation& sim,
+                   const std::filesystem::path& file);
+
+}  // namespace drape::cli

@@ -1,0 +1,80 @@
+// run.toml (what made a run folder) and reading OBJ frames back, for `drape render`.
+#include <drape/error.h>
+#include <drape/output.h>
+
+#include "io/obj_reader.h"
+#include "io/toml_reader.h"
+
+#include <fmt/format.h>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace drape {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: no such file", path));
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw Error(ErrorKind::kIo, fmt::format("{}: cannot read the file", path));
+  return text.str();
+}
+
+}  // namespace
+
+void write_run_record(const std::string& path, const RunRecord& r) {
+  toml::table t{{"scene", r.scene}, {"frames", r.frames}, {"every", r.every}, {"fps", r.fps}};
+  if (!r.sets.empty()) {
+    toml::array sets;
+    for (const std::string& s : r.sets) sets.push_back(s);
+    t.insert("set", sets);
+  }
+  std::ostringstream text;
+  text << "# What made this folder (drape run); `drape render` reads it.\n" << t << "\n";
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text.str();
+    if (!out) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write", tmp));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw Error(ErrorKind::kIo,
+                fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+}
+
+RunRecord read_run_record(const std::string& path) {
+  const std::string text = read_text(path);
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw Error(ErrorKind::kInput, fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
+                                               e.source().begin.column, e.description()));
+  }
+  RunRecord r;
+  detail::TableReader reader(root, "", path);
+  if (!reader.has("scene")) reader.fail("scene", "missing: the scene this folder was run from");
+  reader.read("scene", r.scene);
+  reader.read_strings("set", r.sets);
+  reader.read("frames", r.frames, detail::Range::closed(0, 1e9));
+  reader.read("every", r.every, detail::Range::closed(1, 1e9));
+  reader.read("fps", r.fps, detail::Range::closed(1, 1e6));
+  reader.finish();
+  return r;
+}
+
+void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
+                    std::vector<std::int32_t>& triangles) {
+  detail::TriangleMesh m = detail::parse_obj(read_text(path), path);
+  positions = std::move(m.positions);
+  triangles = std::move(m.triangles);
+}
+
+}  // namespace drape
