@@ -118,8 +118,11 @@ TEST(Cli, BlowUpStopsWithStatusFourAndKeepsWhatWasWritten) {
   ASSERT_FALSE(stats.empty());
   EXPECT_EQ(stats.back(), '\n');  // whole rows only
   EXPECT_EQ(stats.find("nan"), std::string::npos);
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    EXPECT_EQ(e.path().extension(), e.path().filename() == "stats.csv" ? ".csv" : ".obj");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {  // no half-written file
+    const std::string name = e.path().filename().string();
+    if (name == "stats.csv" || name == "run.toml") continue;
+    EXPECT_EQ(e.path().extension(), ".obj") << name;
+  }
 }
 
 TEST(Cli, ScenesInfoAndBench) {

@@ -325,7 +325,7 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
   view_dir -= view_dir.dot(up) * up;
   if (view_dir.norm() < 1e-9) view_dir = up.unitOrthogonal();
   view_dir.normalize();
-  const Vec3 light_dir = (1.6 * up + 0.6 * view_dir + 0.5 * up.cross(view_dir)).normalized();
+  const Vec3 light_dir = (1.2 * up + 0.9 * view_dir + 0.5 * up.cross(view_dir)).normalized();
 
   // Ground planes: quads large enough to reach the horizon of the picture.
   const double distance = (camera.eye - centre).norm();
