@@ -79,11 +79,14 @@ class Simulation {
   // cloth where it is now, or at rest if `at_rest`), splitting the mesh there; the viewer's
   // mouse cut and the scene's [[cut]] use it. Returns the edges cut (0 if none could be).
   std::size_t cut(const Vec3& from, const Vec3& to, bool at_rest = false);
-  // Interaction (the viewer). A grab pulls one particle towards `target` with a damped spring
-  // stiff enough to carry the whole cloth (its weight stretches the spring by 5 cm), solved
-  // implicitly for that particle each step so that it is stable at any time step.
+  // Interaction (the viewer). A grab holds one particle and moves it towards `target`,
+  // closing the distance with a time constant of kGrabTime at up to kGrabSpeed: a critically
+  // damped, infinitely stiff spring to the cursor that carries the whole cloth without sagging
+  // and is stable with every solver. Call again to move the target.
+  static constexpr double kGrabTime = 0.05;  // s
+  static constexpr double kGrabSpeed = 5.0;  // m/s
   void grab(std::int32_t particle, const Vec3& target);
-  void release() { grabbed_ = -1; }
+  void release();
   std::int32_t grabbed() const { return grabbed_; }
   // Holds a particle where it is, or frees it.
   void set_pinned(std::int32_t particle, bool pinned);
@@ -140,7 +143,6 @@ class Simulation {
   std::int64_t steps_ = 0;  // steps taken; time = steps * dt
   std::int32_t grabbed_ = -1;
   Vec3 grab_target_ = Vec3::Zero();
-  double grab_stiffness_ = 0.0;  // N/m
 };
 
 }  // namespace drape

@@ -85,8 +85,8 @@ Simulation::Simulation(Settings settings)
   if (progressive) progressive_ = std::make_unique<detail::ProgressiveTearing>(model_, settings_);
   std::stable_sort(settings_.cuts.begin(), settings_.cuts.end(),
                    [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
+  fastest = std::max(fastest, kGrabSpeed);  // the viewer's hand
   energy_limit_ = 1e3 * model_.total_mass * (g * (2.0 * extent + 10.0) + fastest * fastest + 1.0);
-  grab_stiffness_ = model_.total_mass * std::max(g, 9.81) / 0.05;
 }
 
 Simulation::~Simulation() = default;
@@ -179,8 +179,18 @@ std::size_t Simulation::cut(const Vec3& from, const Vec3& to, bool at_rest) {
 void Simulation::grab(std::int32_t particle, const Vec3& target) {
   if (particle < 0 || std::size_t(particle) >= model_.particle_count)
     throw Error(ErrorKind::kInput, fmt::format("grab: no particle {}", particle));
+  if (grabbed_ != particle) release();
   grabbed_ = particle;
   grab_target_ = target;
+}
+
+void Simulation::release() {
+  // A released particle keeps its velocity (a throw); a pinned one stays where it was put.
+  if (grabbed_ >= 0 && std::size_t(grabbed_) < model_.particle_count) {
+    const auto p = std::size_t(grabbed_);
+    if (!is_pinned(grabbed_) && !driven_[p]) state_.inv_mass[p] = 1.0 / model_.mass[p];
+  }
+  grabbed_ = -1;
 }
 
 bool Simulation::is_pinned(std::int32_t particle) const {
@@ -285,16 +295,16 @@ void Simulation::step() {
     cut(c.from, c.to, true);
   }
   stage_kinematics(state_.time, dt);
-  if (grabbed_ >= 0 && std::size_t(grabbed_) < model_.particle_count &&
-      state_.inv_mass[std::size_t(grabbed_)] > 0.0) {
-    // The grab spring k (target - x) - c v on this particle alone, by backward Euler:
-    // (m + h c + h^2 k) v' = m v + h k (target - x), critically damped (c = 2 sqrt(k m)).
+  if (grabbed_ >= 0 && std::size_t(grabbed_) < model_.particle_count) {
+    // The grabbed particle is held kinematically and closes on the target as x' = (target -
+    // x) / tau (a critically damped follow with time constant tau, at most kGrabSpeed), so
+    // that it carries the cloth with no sag and is stable with every solver at any step.
     const auto p = std::size_t(grabbed_);
-    const double m = model_.mass[p], k = grab_stiffness_, c = 2.0 * std::sqrt(k * m);
     const Vec3 x(state_.x[p], state_.y[p], state_.z[p]);
-    const Vec3 v(state_.vx[p], state_.vy[p], state_.vz[p]);
-    const Vec3 v1 = (m * v + dt * k * (grab_target_ - x)) / (m + dt * c + dt * dt * k);
-    state_.vx[p] = v1.x(), state_.vy[p] = v1.y(), state_.vz[p] = v1.z();
+    Vec3 v = (grab_target_ - x) / std::max(kGrabTime, dt);
+    if (v.norm() > kGrabSpeed) v *= kGrabSpeed / v.norm();
+    state_.vx[p] = v.x(), state_.vy[p] = v.y(), state_.vz[p] = v.z();
+    state_.inv_mass[p] = 0.0;
   }
   colliders_->begin_step(state_.time, double(steps_ + 1) * dt);
   start_x_ = state_.x, start_y_ = state_.y, start_z_ = state_.z;  // same size: no allocation
