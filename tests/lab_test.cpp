@@ -13,9 +13,10 @@ double overhang_for(double gamma) {
   return std::cbrt(gamma * m.bend_warp / (m.density * 9.81));
 }
 
-CantileverShape shape_at(double gamma, int segments) {
+CantileverShape shape_at(double gamma, int segments, bool bias = false) {
   CantileverSetup setup;
   setup.segments = segments;
+  setup.bias = bias;
   const double length = overhang_for(gamma);
   return cantilever_shape(load_scene_text(cantilever_scene(setup, length), "strip", "strip", ""),
                           length);
@@ -39,6 +40,18 @@ TEST(Cantilever, ChordAngleAtGammaEightIsTheStandardsAndConverges) {
     if (segments == 40) {
       EXPECT_LT(error, 1.0);
     }
+  }
+}
+
+// A strip cut at 45 degrees to the grid (its sides straight along the cell diagonals) sits at the
+// angle of a strip along the rows: the grid has no preferred direction under load either. With
+// the sides cut as staircases of whole cells this was 43.5-46.3 degrees against 41; now the
+// difference is 1.3 / 0.7 / 0.4 degrees at 10 / 20 / 40 segments (the rows and columns that end
+// on a 45 degree side leave half a triangle each unbent, a rigidity deficit of h / 2W).
+TEST(Cantilever, BiasStripSitsAtTheAngleOfAStraightOne) {
+  for (int segments : kSanitized ? std::vector<int>{10} : std::vector<int>{10, 20, 40}) {
+    const CantileverShape straight = shape_at(8.0, segments), bias = shape_at(8.0, segments, true);
+    EXPECT_NEAR(bias.chord_angle, straight.chord_angle, 1.5) << segments << " segments";
   }
 }
 

@@ -135,6 +135,21 @@ TEST(Grid, DiskAndPolygonShapesKeepTheirCells) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("outline"), std::string::npos) << e.what();
   }
+  // A diamond whose sides run along the cell diagonals, through corners with i + j and j - i
+  // even, is cut along them: 72 cells of area, straight sides, 7 particles on each.
+  const Model diamond = build_model(
+      load_scene_text("[cloth]\ngrid = [21, 21]\nsize = [1.0, 1.0]\ncenter = [0, 0, 0]\n"
+                      "outline = [[0.3, 0.0], [0.0, 0.3], [-0.3, 0.0], [0.0, -0.3]]\n",
+                      "diamond.toml", "diamond", ""));
+  EXPECT_EQ(diamond.triangles.size() / 3, 144u);
+  EXPECT_NEAR(diamond.total_mass, 0.2 * 0.18, 1e-12);
+  int on_side = 0;
+  for (std::size_t i = 0; i < diamond.particle_count; ++i) {
+    const double l1 = std::abs(diamond.rest_x[i]) + std::abs(diamond.rest_z[i]);
+    EXPECT_LT(l1, 0.3 + 1e-9);
+    on_side += l1 > 0.3 - 1e-9;
+  }
+  EXPECT_EQ(on_side, 24);
   try {
     Settings off = tri;
     off.pins = {{{"corner:bottom-right"}}};

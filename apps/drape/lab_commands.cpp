@@ -45,6 +45,7 @@ int lab_cantilever(const CantileverOptions& o) {
   CantileverSetup setup;
   setup.material = o.material;
   setup.weft = o.direction == "weft";
+  setup.bias = o.direction == "bias";
   setup.segments = o.segments;
   setup.overrides = overrides_of(o.sets);
   const CantileverResult r = cantilever_test(setup);

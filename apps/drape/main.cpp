@@ -448,8 +448,10 @@ int main(int argc, char** argv) {
   CLI::App* cantilever_cmd =
       lab_cmd->add_subcommand("cantilever", "ASTM D1388 cantilever bending test");
   cantilever_cmd->add_option("material", cantilever_opts.material, "library material")->required();
-  cantilever_cmd->add_option("--direction", cantilever_opts.direction, "strip direction")
-      ->check(CLI::IsMember({"warp", "weft"}));
+  cantilever_cmd
+      ->add_option("--direction", cantilever_opts.direction,
+                   "strip direction: warp, weft, or bias (45 degrees to both, and to the grid)")
+      ->check(CLI::IsMember({"warp", "weft", "bias"}));
   cantilever_cmd->add_option("--segments", cantilever_opts.segments, "elements along the overhang")
       ->check(CLI::Range(4, 2000));
   cantilever_cmd->add_option("--set,-s", cantilever_opts.sets,

@@ -26,6 +26,7 @@ int settle(Simulation& sim, double speed, int max_frames);
 struct CantileverSetup {
   std::string material = "default";  // a library material (`drape materials`)
   bool weft = false;                 // a weft strip (long axis along v) instead of a warp one
+  bool bias = false;                 // a strip at 45 degrees to warp and weft (and to the grid)
   int segments = 40;                 // elements along the overhang
   double width = 0.025;              // m, strip width (the standard's 25 mm)
   std::vector<Override> overrides;   // applied to the generated scene, as `--set`

@@ -23,21 +23,76 @@ namespace drape {
 
 namespace {
 
-std::string cantilever_scene_for(const CantileverSetup& setup, double overhang,
-                                 const MaterialSettings& m) {
-  const double rigidity = setup.weft ? m.bend_weft : m.bend_warp;
-  const double h = overhang / setup.segments;
-  // Rows are independent beams for a strip bent along its length (the twist hinges stay flat),
-  // so two cells across carry the physics at any width; the width only sets the scale.
+// The rigidity a strip measures: warp or weft; on the bias, the grid's bending energy at 45
+// degrees, 1/2 (B_warp kappa_uu^2 + B_weft kappa_vv^2) plus the twist hinges'
+// 1/2 (B_warp + B_weft)/2 2 kappa_uv^2, with kappa_uu = kappa_vv = kappa_uv = kappa / 2, is
+// 1/2 (B_warp + B_weft)/2 kappa^2.
+double tested_rigidity(const CantileverSetup& setup, const MaterialSettings& m) {
+  if (setup.bias) return 0.5 * (m.bend_warp + m.bend_weft);
+  return setup.weft ? m.bend_weft : m.bend_warp;
+}
+
+// The [cloth] block of a strip along +x from x = -h to the overhang L, its centre line on z = 0.
+// Straight (warp or weft): a grid of segments + 2 columns (x = -h, 0, h, ..., L), three
+// particles across. Rows are independent beams for a strip bent along its length (the twist
+// hinges stay flat), so two cells across carry the physics at any width; the width only sets
+// the scale.
+std::string straight_strip(const CantileverSetup& setup, double overhang, double h) {
   const int across = 3;
-  MaterialSettings tested = m;  // the mode of the tested direction
-  tested.bend_warp = tested.bend_weft = rigidity;
-  const double omega = detail::lab_first_mode(tested, overhang);
   const int columns = setup.segments + 2;  // x = -h (held), 0 (held, the edge), h, ..., L
   const std::string grid = setup.weft ? fmt::format("[{}, {}]", across, columns)
                                       : fmt::format("[{}, {}]", columns, across);
   const std::string size = setup.weft ? fmt::format("[{}, {}]", setup.width, overhang + h)
                                       : fmt::format("[{}, {}]", overhang + h, setup.width);
+  return fmt::format("grid = {}\nsize = {}\ncenter = [{}, 0.0, 0.0]\nu_axis = {}\nv_axis = {}\n",
+                     grid, size, 0.5 * (overhang - h),
+                     setup.weft ? "[0.0, 0.0, 1.0]" : "[1.0, 0.0, 0.0]",
+                     setup.weft ? "[1.0, 0.0, 0.0]" : "[0.0, 0.0, 1.0]");
+}
+
+// Bias: the grid turned by 45 degrees about y, cells of side h / sqrt(2), so that the strip's
+// centre line runs along the cell diagonals with a particle every h, as on a straight strip.
+// The strip is an `outline` whose four sides lie on lines of grid corners along the cell
+// diagonals, i + j = const (the clamp line and the free end) and j - i = const (the long
+// sides), each with an even constant: those are the lines along which the checkerboard's cells
+// are cut, so the grid keeps the triangles on the inner side and every side is straight. One
+// unit of i + j is h/2 along x, one unit of j - i is h/2 across; the strip is round(W / h) h
+// wide.
+std::string bias_strip(const CantileverSetup& setup, double h) {
+  const double a = h / std::sqrt(2.0), c = 1.0 / std::sqrt(2.0);
+  const int s = setup.segments;
+  const int k = std::max(1, int(std::lround(setup.width / h)));
+  const int q1 = k % 2 == 0 ? -k : -(k + 1), q2 = q1 + 2 * k;  // long sides, j - i
+  const int edge = std::max(q2, -q1) + 2;                      // the platform edge, i + j
+  const int n = std::max(edge + 2 * s - q1, edge + 2 * s + q2) / 2 + 1;
+  const double half = 0.5 * (n - 1) * a;
+  // Sheet coordinates (along u, v from the grid's centre) of the corner point with i + j = p,
+  // j - i = q.
+  auto sheet = [&](double p, double q) {
+    return std::array<double, 2>{0.5 * (p - q) * a - half, 0.5 * (p + q) * a - half};
+  };
+  const Vec3 u(c, 0.0, -c), v(c, 0.0, c);  // turned 45 degrees about y: u + v along +x
+  const std::array<double, 2> origin = sheet(edge, 0.5 * (q1 + q2));  // x = 0 on the centre line
+  const Vec3 centre = -(origin[0] * u + origin[1] * v);
+  std::string outline;
+  for (const auto& [p, q] :
+       {std::pair{edge - 2, q1}, {edge + 2 * s, q1}, {edge + 2 * s, q2}, {edge - 2, q2}}) {
+    const std::array<double, 2> corner = sheet(p, q);
+    outline += fmt::format("{}[{}, {}]", outline.empty() ? "" : ", ", corner[0], corner[1]);
+  }
+  return fmt::format(
+      "grid = [{0}, {0}]\nsize = [{1}, {1}]\ncenter = [{2}, 0.0, {3}]\nu_axis = [{4}, 0.0, "
+      "{5}]\nv_axis = [{4}, 0.0, {4}]\noutline = [{6}]\n",
+      n, (n - 1) * a, centre.x(), centre.z(), c, -c, outline);
+}
+
+std::string cantilever_scene_for(const CantileverSetup& setup, double overhang,
+                                 const MaterialSettings& m) {
+  const double rigidity = tested_rigidity(setup, m);
+  const double h = overhang / setup.segments;
+  MaterialSettings tested = m;  // the mode of the tested direction
+  tested.bend_warp = tested.bend_weft = rigidity;
+  const double omega = detail::lab_first_mode(tested, overhang);
   return fmt::format(
       R"(# ASTM D1388 cantilever, generated by `drape lab cantilever`.
 description = "cantilever: {} {} strip, overhang {:.4g} m"
@@ -45,12 +100,7 @@ description = "cantilever: {} {} strip, overhang {:.4g} m"
 {}
 [cloth]
 material = "{}"
-grid = {}
-size = {}
-center = [{}, 0.0, 0.0]
-u_axis = {}
-v_axis = {}
-
+{}
 [material]
 drag = {}  # N*s/m^3: about critical damping of the first bending mode
 
@@ -60,10 +110,13 @@ select = "box:-1e9,-1e9,-1e9,{},1e9,1e9"  # the strip on the platform: x <= 0
 [output]
 obj = false
 )",
-      setup.material, setup.weft ? "weft" : "warp", overhang,
-      detail::lab_simulation_section(omega, 1e-7), setup.material, grid, size, 0.5 * (overhang - h),
-      setup.weft ? "[0.0, 0.0, 1.0]" : "[1.0, 0.0, 0.0]",
-      setup.weft ? "[1.0, 0.0, 0.0]" : "[0.0, 0.0, 1.0]", 2.0 * m.density * omega, 0.25 * h);
+      setup.material,
+      setup.bias   ? "bias"
+      : setup.weft ? "weft"
+                   : "warp",
+      overhang, detail::lab_simulation_section(omega, 1e-7), setup.material,
+      setup.bias ? bias_strip(setup, h) : straight_strip(setup, overhang, h),
+      2.0 * m.density * omega, 0.25 * h);
 }
 
 }  // namespace
@@ -110,7 +163,7 @@ CantileverResult cantilever_test(const CantileverSetup& setup) {
   const Settings probe = scene_for(0.05);
   const MaterialSettings& m = probe.material;
   r.weight = m.density * probe.simulation.gravity.norm();
-  r.material_rigidity = setup.weft ? m.bend_weft : m.bend_warp;
+  r.material_rigidity = tested_rigidity(setup, m);
   if (!(r.material_rigidity > 0.0))
     throw Error(ErrorKind::kInput,
                 "lab cantilever: the material has no bending rigidity "

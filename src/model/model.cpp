@@ -74,20 +74,64 @@ bool inside_polygon(const std::vector<std::array<double, 2>>& poly, double u, do
   return inside;
 }
 
-// Which cells of a grid are cloth: all of them for a rectangle, and for a disk those whose
-// centre lies inside the ellipse inscribed in the sheet (a circle for a square sheet), and for
-// a polygon those whose centre lies inside it (the border follows the cells: a staircase).
+// Distance from (u, v) to the closed polygon's border.
+double distance_to_polygon(const std::vector<std::array<double, 2>>& poly, double u, double v) {
+  double best = 1e300;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const double eu = poly[i][0] - poly[j][0], ev = poly[i][1] - poly[j][1];
+    const double length2 = eu * eu + ev * ev;
+    const double t =
+        length2 > 0.0
+            ? std::clamp(((u - poly[j][0]) * eu + (v - poly[j][1]) * ev) / length2, 0.0, 1.0)
+            : 0.0;
+    best = std::min(best, std::hypot(u - poly[j][0] - t * eu, v - poly[j][1] - t * ev));
+  }
+  return best;
+}
+
+// A cell's two triangles, as bits of its entry in grid_cells: the first and second triangle of
+// the cell in the order build_grid emits them. The cell diagonal alternates (a checkerboard):
+// cells with i + j even are cut along (i, j)-(i+1, j+1), the others along (i+1, j)-(i, j+1).
+constexpr std::uint8_t kFirstTriangle = 1, kSecondTriangle = 2, kWholeCell = 3;
+
+// Which triangles of a grid are cloth: all of them for a rectangle; for a disk the cells whose
+// centre lies inside the ellipse inscribed in the sheet (a circle for a square sheet); for a
+// polygon the cells whose centre lies inside it (the border follows the cells: a staircase), and
+// of the cells whose centre lies on its border, the triangle whose centroid is inside. So a side
+// that runs through cell corners along the cell diagonals (at 45 degrees on a square grid, on
+// every second diagonal line of corners) is cut straight along them.
 std::vector<std::uint8_t> grid_cells(const ClothSettings& c) {
   const int nu = c.nu, nv = c.nv;
-  std::vector<std::uint8_t> kept(std::size_t(nu - 1) * std::size_t(nv - 1), 1);
+  std::vector<std::uint8_t> kept(std::size_t(nu - 1) * std::size_t(nv - 1), kWholeCell);
   if (c.shape == ClothShape::kRectangle) return kept;
+  const double du = c.width / (nu - 1), dv = c.height / (nv - 1);
+  const double on_border = 1e-6 * std::min(du, dv);
+  auto inside = [&c](double u, double v) { return inside_polygon(c.outline, u, v); };
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
-      const double x = (2.0 * i + 1.0) / (nu - 1) - 1.0, y = (2.0 * j + 1.0) / (nv - 1) - 1.0;
-      kept[std::size_t(j) * std::size_t(nu - 1) + std::size_t(i)] =
-          c.shape == ClothShape::kDisk
-              ? x * x + y * y <= 1.0
-              : inside_polygon(c.outline, 0.5 * c.width * x, 0.5 * c.height * y);
+      std::uint8_t& cell = kept[std::size_t(j) * std::size_t(nu - 1) + std::size_t(i)];
+      if (c.shape == ClothShape::kDisk) {
+        const double x = (2.0 * i + 1.0) / (nu - 1) - 1.0, y = (2.0 * j + 1.0) / (nv - 1) - 1.0;
+        cell = x * x + y * y <= 1.0 ? kWholeCell : 0;
+        continue;
+      }
+      // Sheet coordinates of a point at (a, b) cells from the cell's corner (i, j).
+      auto at = [&](double a, double b) {
+        return std::array<double, 2>{(i + a) * du - 0.5 * c.width, (j + b) * dv - 0.5 * c.height};
+      };
+      const auto centre = at(0.5, 0.5);
+      if (distance_to_polygon(c.outline, centre[0], centre[1]) > on_border) {
+        cell = inside(centre[0], centre[1]) ? kWholeCell : 0;
+        continue;
+      }
+      const bool even = (i + j) % 2 == 0;
+      const auto first = even ? at(1.0 / 3.0, 2.0 / 3.0) : at(1.0 / 3.0, 1.0 / 3.0);
+      const auto second = even ? at(2.0 / 3.0, 1.0 / 3.0) : at(2.0 / 3.0, 2.0 / 3.0);
+      cell = 0;
+      for (const auto& [point, bit] : {std::pair{first, kFirstTriangle}, {second, kSecondTriangle}})
+        if (distance_to_polygon(c.outline, point[0], point[1]) > on_border &&
+            inside(point[0], point[1]))
+          cell |= bit;
     }
   return kept;
 }
@@ -154,37 +198,77 @@ void build_grid(const Settings& s, Model& m) {
       m.v[k] = 1.0 - double(j) / (nv - 1);
     }
   const std::vector<std::uint8_t> kept = grid_cells(c);
-  auto cell = [&kept, nu, nv](int i, int j) {
-    return i >= 0 && j >= 0 && i + 1 < nu && j + 1 < nv &&
-           kept[std::size_t(j) * std::size_t(nu - 1) + std::size_t(i)];
+  // The triangles of cell (i, j) that are cloth (kFirstTriangle | kSecondTriangle), 0 off it.
+  auto triangles_of = [&kept, nu, nv](int i, int j) -> std::uint8_t {
+    if (i < 0 || j < 0 || i + 1 >= nu || j + 1 >= nv) return 0;
+    return kept[std::size_t(j) * std::size_t(nu - 1) + std::size_t(i)];
+  };
+  auto cell = [&triangles_of](int i, int j) { return triangles_of(i, j) != 0; };
+  // Which sides of a cell its kept triangles contain. With i + j even the first triangle is
+  // (00, 01, 11): the left and top sides; the second (00, 11, 10): right and bottom. With i + j
+  // odd the first is (00, 01, 10): left and bottom; the second (10, 01, 11): top and right.
+  enum class Side { kLeft, kBottom, kRight, kTop };
+  auto has_side = [&triangles_of](int i, int j, Side side) {
+    const std::uint8_t t = triangles_of(i, j);
+    if (t == kWholeCell || t == 0) return t != 0;
+    const bool even = (i + j) % 2 == 0, first = t == kFirstTriangle;
+    switch (side) {
+      case Side::kLeft:
+        return first;
+      case Side::kRight:
+        return !first;
+      case Side::kBottom:
+        return even != first;
+      case Side::kTop:
+        return even == first;
+    }
+    return false;
+  };
+  // The corner of a half cell that its triangle leaves out (-1 for a whole cell).
+  auto missing_corner = [&triangles_of, &id](int i, int j) {
+    const std::uint8_t t = triangles_of(i, j);
+    if (t == kWholeCell) return std::int32_t(-1);
+    const bool even = (i + j) % 2 == 0, first = t == kFirstTriangle;
+    return even ? (first ? id(i + 1, j) : id(i, j + 1)) : (first ? id(i + 1, j + 1) : id(i, j));
   };
   std::vector<std::uint8_t> used(m.particle_count, 0);
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i)
       if (cell(i, j))
         for (std::int32_t k : {id(i, j), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)})
-          used[std::size_t(k)] = 1;
+          if (k != missing_corner(i, j)) used[std::size_t(k)] = 1;
   if (c.shape == ClothShape::kDisk) snap_to_outline(c, m, cell);
-  // Each cell's area goes a quarter to each corner: the average of its two triangulations, so
-  // the lumped masses are symmetric (corners 1/4, edges 1/2, interior 1 cell).
+  // Each whole cell's area goes a quarter to each corner: the average of its two
+  // triangulations, so the lumped masses are symmetric (corners 1/4, edges 1/2, interior 1
+  // cell). A half cell's triangle gives a third of its area to each of its corners.
   auto rest = [&m](std::int32_t k) { return Vec3(m.rest_x[k], m.rest_y[k], m.rest_z[k]); };
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
       if (!cell(i, j)) continue;
       const std::int32_t q[4] = {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
       const double area = 0.5 * (rest(q[2]) - rest(q[0])).cross(rest(q[3]) - rest(q[1])).norm();
-      for (std::int32_t k : q) m.area[k] += 0.25 * area;
+      if (triangles_of(i, j) == kWholeCell) {
+        for (std::int32_t k : q) m.area[k] += 0.25 * area;
+        continue;
+      }
+      for (std::int32_t k : q)
+        if (k != missing_corner(i, j)) m.area[k] += area / 6.0;
     }
 
   // A row spring stands for half of each cloth cell beside it (dy/2 above, dy/2 below), so the
-  // border of the sheet, straight or not, carries half a strip; likewise for columns.
+  // border of the sheet, straight or not, carries half a strip; likewise for columns. A half
+  // cell counts for the sides of its triangle: a right triangle with legs dx, dy under a strain
+  // e along its dx leg stores 1/2 S e^2 (dx dy / 2), which a spring of width dy/2 along that leg
+  // stores too.
   std::vector<double> row_width(m.particle_count, 0.0), col_width(m.particle_count, 0.0);
   std::vector<std::int32_t> horizontal(m.particle_count, -1), vertical(m.particle_count, -1),
-      diagonal(m.particle_count, -1);
+      diagonal(m.particle_count, -1), crossing(m.particle_count, -1);
   auto next = [&m] { return std::int32_t(m.springs.size()); };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
-      const double w = 0.5 * dy * (double(cell(i, j - 1)) + double(cell(i, j)));
+      const double w =
+          0.5 * dy *
+          (double(has_side(i, j - 1, Side::kTop)) + double(has_side(i, j, Side::kBottom)));
       if (w == 0.0) continue;
       row_width[id(i, j)] = w;
       horizontal[id(i, j)] = next();
@@ -193,22 +277,32 @@ void build_grid(const Settings& s, Model& m) {
     }
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i < nu; ++i) {
-      const double w = 0.5 * dx * (double(cell(i - 1, j)) + double(cell(i, j)));
+      const double w =
+          0.5 * dx *
+          (double(has_side(i - 1, j, Side::kRight)) + double(has_side(i, j, Side::kLeft)));
       if (w == 0.0) continue;
       col_width[id(i, j)] = w;
       vertical[id(i, j)] = next();
       add_spring(m, id(i, j), id(i, j + 1), w / dy, SpringKind::kStructural, mat.stretch_weft,
                  mat.damping);
     }
+  // Crossed diagonals in a whole cell; a half cell has only the diagonal it is cut along (the
+  // other would run through the missing half).
   const double shear_share = 2.0 * dx * dy / (dx * dx + dy * dy);
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
       if (!cell(i, j)) continue;
-      diagonal[id(i, j)] = next();
-      add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear,
-                 mat.damping);
-      add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear,
-                 mat.damping);
+      const bool whole = triangles_of(i, j) == kWholeCell, even = (i + j) % 2 == 0;
+      if (whole || even) {
+        diagonal[id(i, j)] = next();
+        add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear,
+                   mat.damping);
+      }
+      if (whole || !even) {
+        crossing[id(i, j)] = next();
+        add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear,
+                   mat.damping);
+      }
     }
   // Bending along rows and columns, where two consecutive segments exist: the report's
   // skip-one springs (k = bend w / 2h) or angle springs (k = B w / h, see the top of the file),
@@ -234,23 +328,35 @@ void build_grid(const Settings& s, Model& m) {
       else
         add_angle_spring(m, id(i, j - 1), id(i, j), id(i, j + 1), mat.bend_weft * w / dy);
     }
-  // Two triangles per cell, counter-clockwise about v x u. The diagonal alternates from cell to
-  // cell (a checkerboard), so that its hinges see the twist alone (hinges.cpp).
+  // Two triangles per cell (or the one of a half cell), counter-clockwise about v x u. The
+  // diagonal alternates from cell to cell (a checkerboard), so that its hinges see the twist
+  // alone (hinges.cpp).
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
-      if (!cell(i, j)) continue;
+      const std::uint8_t t = triangles_of(i, j);
+      if (t == 0) continue;
       const std::int32_t p00 = id(i, j), p10 = id(i + 1, j), p01 = id(i, j + 1),
                          p11 = id(i + 1, j + 1);
-      const std::int32_t d = diagonal[p00];  // spring p00-p11; d + 1 is p10-p01
       if ((i + j) % 2 == 0) {
-        m.triangles.insert(m.triangles.end(), {p00, p01, p11, p00, p11, p10});
-        m.triangle_springs.insert(m.triangle_springs.end(), {vertical[p00], horizontal[p01], d, d,
-                                                             vertical[p10], horizontal[p00]});
+        const std::int32_t d = diagonal[p00];  // spring p00-p11
+        if (t & kFirstTriangle) {
+          m.triangles.insert(m.triangles.end(), {p00, p01, p11});
+          m.triangle_springs.insert(m.triangle_springs.end(), {vertical[p00], horizontal[p01], d});
+        }
+        if (t & kSecondTriangle) {
+          m.triangles.insert(m.triangles.end(), {p00, p11, p10});
+          m.triangle_springs.insert(m.triangle_springs.end(), {d, vertical[p10], horizontal[p00]});
+        }
       } else {
-        m.triangles.insert(m.triangles.end(), {p00, p01, p10, p10, p01, p11});
-        m.triangle_springs.insert(
-            m.triangle_springs.end(),
-            {vertical[p00], d + 1, horizontal[p00], d + 1, horizontal[p01], vertical[p10]});
+        const std::int32_t d = crossing[p00];  // spring p10-p01
+        if (t & kFirstTriangle) {
+          m.triangles.insert(m.triangles.end(), {p00, p01, p10});
+          m.triangle_springs.insert(m.triangle_springs.end(), {vertical[p00], d, horizontal[p00]});
+        }
+        if (t & kSecondTriangle) {
+          m.triangles.insert(m.triangles.end(), {p10, p01, p11});
+          m.triangle_springs.insert(m.triangle_springs.end(), {d, horizontal[p01], vertical[p10]});
+        }
       }
     }
   if (c.shape != ClothShape::kRectangle) compact_grid(m, used);
