@@ -77,7 +77,7 @@ TEST(Cantilever, LabBendingLengthMatchesEveryLibraryMaterial) {
   }
 }
 
-DrapeResult drape_of(const std::vector<Override>& overrides, double edge = 0.01) {
+DrapeResult drape_of(const std::vector<Override>& overrides, double edge) {
   DrapeSetup setup;
   setup.material = "cotton-shirting";
   setup.edge = edge;
@@ -85,8 +85,8 @@ DrapeResult drape_of(const std::vector<Override>& overrides, double edge = 0.01)
   return drape_test(setup);
 }
 
-// Edge length of the specimen grid: the sanitized build runs a coarser one.
-constexpr double kEdge = kSanitized ? 0.02 : 0.01;
+// Edge length of the specimen grid: the lab's default; the sanitized build runs a coarser one.
+constexpr double kEdge = kSanitized ? 0.015 : 0.0075;
 
 // The Cusick coefficient of a nearly inextensible fabric depends on the bending length
 // (B / W g)^(1/3) alone: doubling the weight and the rigidity (and the membrane moduli and
@@ -118,6 +118,16 @@ TEST(Drape, CoefficientGrowsWithRigidity) {
     EXPECT_GT(r.coefficient, previous + 0.02) << bend;
     previous = r.coefficient;
   }
+}
+
+// Halving the grid spacing from the lab's default 7.5 mm to 3.75 mm changes the coefficient by
+// at most 0.03 (0.641 -> 0.668). With crossed shear springs, which stiffened the folds of coarse
+// grids, 1 cm -> 5 mm changed it by 0.06. The sanitizer build skips it: the 3.75 mm specimen
+// takes minutes there.
+TEST(Drape, HalvingTheEdgeChangesTheCoefficientLittle) {
+  if (kSanitized) GTEST_SKIP() << "a 3.75 mm specimen; the release build runs it";
+  const DrapeResult coarse = drape_of({}, 0.0075), fine = drape_of({}, 0.00375);
+  EXPECT_NEAR(fine.coefficient, coarse.coefficient, 0.03);
 }
 
 TEST(Drape, CliWritesTheShadowAndRefusesToOverwrite) {

@@ -41,6 +41,46 @@ TEST(Grid, StiffnessIsPerWidthSoItDoesNotDependOnSpacing) {
   }
 }
 
+// Shear: a sheared grid stores the membrane's 1/2 G gamma^2 per unit area, square cells or not,
+// with crossed diagonals and with the triangles' shared diagonal alone. Folding the sheet along
+// a line of shared diagonals keeps every triangle's shape: shared diagonals store nothing, and
+// crossed ones, one of which crosses the fold, resist it (a spurious bending stiffness).
+TEST(Grid, ShearIsTheMembranesAndSharedDiagonalsFoldFreely) {
+  constexpr double kShear = 50.0, kGamma = 1e-4;
+  auto scene = [&](const std::string& grid, const char* diagonals) {
+    return load_scene_text(
+        fmt::format("[cloth]\ngrid = {}\nsize = [0.2, 0.2]\ncenter = [0, 0, 0]\n"
+                    "diagonals = \"{}\"\n[material]\nstretch = 0\nshear = {}\nbend = 0\n",
+                    grid, diagonals, kShear),
+        "shear.toml", "shear", "");
+  };
+  for (const char* diagonals : {"crossed", "shared"})
+    for (const char* grid : {"[11, 11]", "[11, 21]"}) {
+      Simulation sim(scene(grid, diagonals));
+      State& s = sim.mutable_state();
+      for (std::size_t i = 0; i < s.x.size(); ++i) s.x[i] += kGamma * s.z[i];  // simple shear
+      EXPECT_NEAR(sim.stats().elastic / (0.5 * kShear * kGamma * kGamma * 0.04), 1.0, 1e-3)
+          << grid << " " << diagonals;
+    }
+  // Fold an 11 x 11 sheet by 90 degrees along its diagonal x = z, through the cells (i, i),
+  // which are cut along it (i + j even).
+  for (const char* diagonals : {"crossed", "shared"}) {
+    Simulation sim(scene("[11, 11]", diagonals));
+    State& s = sim.mutable_state();
+    const Vec3 axis = Vec3(1.0, 0.0, 1.0).normalized();
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const Vec3 p(s.x[i], s.y[i], s.z[i]);
+      if (p.x() <= p.z()) continue;
+      const Vec3 q = p.dot(axis) * axis + (p - p.dot(axis) * axis).norm() * Vec3(0.0, 1.0, 0.0);
+      s.x[i] = q.x(), s.y[i] = q.y(), s.z[i] = q.z();
+    }
+    if (std::string(diagonals) == "shared")
+      EXPECT_LT(sim.stats().elastic, 1e-20);
+    else
+      EXPECT_GT(sim.stats().elastic, 1e-3);
+  }
+}
+
 TEST(Mesh, ObjLoaderBuildsEdgesAndBendingAcrossInteriorEdges) {
   // Write a 4 x 3 grid as an OBJ, then load it back as a mesh cloth.
   const std::string dir = scratch_dir("mesh_loader");

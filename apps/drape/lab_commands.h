@@ -23,7 +23,7 @@ int lab_cantilever(const CantileverOptions& o);
 
 struct DrapeOptions {
   std::string material;
-  double edge = 0.01;  // m, mesh spacing
+  double edge = 0.0075;  // m, mesh spacing
   std::string out;
   bool force = false;
   std::vector<std::string> sets;

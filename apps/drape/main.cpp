@@ -459,7 +459,7 @@ int main(int argc, char** argv) {
   cli::DrapeOptions drape_opts;
   CLI::App* drape_cmd = lab_cmd->add_subcommand("drape", "Cusick drape test (BS 5058, ISO 9073-9)");
   drape_cmd->add_option("material", drape_opts.material, "library material")->required();
-  drape_cmd->add_option("--edge", drape_opts.edge, "mesh spacing in metres (default 0.01)")
+  drape_cmd->add_option("--edge", drape_opts.edge, "mesh spacing in metres (default 0.0075)")
       ->check(CLI::Range(0.001, 0.05));
   drape_cmd->add_option("--out,-o", drape_opts.out,
                         "folder for the shadow PNG and final OBJ (default out/lab-drape-MATERIAL)");

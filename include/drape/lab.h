@@ -64,7 +64,7 @@ inline constexpr double kCantileverAngle = 41.5;  // degrees, ASTM D1388's line
 
 struct DrapeSetup {
   std::string material = "default";  // a library material
-  double edge = 0.01;                // m, grid spacing of the specimen
+  double edge = 0.0075;              // m, grid spacing of the specimen (halving it moves DC < 0.03)
   double specimen = 0.30;            // m, specimen diameter (the standard's 30 cm)
   double disk = 0.18;                // m, support disk diameter (18 cm)
   std::vector<Override> overrides;   // applied to the generated scene, as `--set`

@@ -65,6 +65,9 @@ struct ClothSettings {
   double width = 1.0;   // m, along u
   double height = 1.0;  // m, along v
   ClothShape shape = ClothShape::kRectangle;  // grid cells kept: all, or those inside the shape
+  // Grid shear springs: both diagonals of each cell ("crossed"), or only the one its two
+  // triangles share ("shared"), which does not resist folds along it (model.cpp).
+  bool shared_diagonals = false;
   // kPolygon: the outline in sheet coordinates (m along u and v from the centre), in order.
   std::vector<std::array<double, 2>> outline;
   Vec3 center{0.0, 1.0, 0.0};    // m, centre of the sheet (grid) or translation (mesh)

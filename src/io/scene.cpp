@@ -139,8 +139,10 @@ void read_cloth(const toml::table& t, Settings& s) {
   r.read("mesh", c.mesh);
   r.read("scale", c.mesh_scale, Range::positive());
   r.read("velocity", c.velocity);
-  std::string shape;
+  std::string shape, diagonals;
   r.read("shape", shape, {"rectangle", "disk"});
+  r.read("diagonals", diagonals, {"crossed", "shared"});
+  c.shared_diagonals = diagonals == "shared";
   if (shape == "disk") c.shape = ClothShape::kDisk;
   r.read_points("outline", c.outline, 3);
   if (!c.outline.empty()) {
@@ -151,7 +153,7 @@ void read_cloth(const toml::table& t, Settings& s) {
   r.read("material", material, detail::material_names());
   if (!material.empty()) s.material = detail::find_material(material);
   if (!c.mesh.empty()) {
-    for (const char* grid_key : {"grid", "size", "v_axis", "shape", "outline"})
+    for (const char* grid_key : {"grid", "size", "v_axis", "shape", "outline", "diagonals"})
       if (r.has(grid_key)) r.fail(grid_key, "applies to grid cloths only (this cloth is a mesh)");
     check_readable_asset(r, "mesh", c.mesh, s);
   }

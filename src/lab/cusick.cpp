@@ -96,6 +96,7 @@ material = "{}"
 grid = [{}, {}]
 size = [{}, {}]
 shape = "disk"
+diagonals = "shared"  # shear on the triangles' shared diagonals: folds along them are free
 center = [0.0, 0.0, 0.0]
 u_axis = [1.0, 0.0, 0.0]
 v_axis = [0.0, 0.0, 1.0]

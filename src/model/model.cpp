@@ -4,9 +4,18 @@
 // across it) and rest length l. A membrane of stretch modulus S (N/m: force per unit width per
 // unit strain) pulls on that strip with F = S w (dL / l), so the spring constant is k = S w / l.
 // On a square grid k = S whatever the spacing, which keeps the sheet's behaviour when the grid
-// is refined; springs on the border rows or columns carry half a strip. Crossed diagonal springs
-// of constant k_d store (1/2) k_d h^2 gamma^2 per cell under a shear gamma, the energy of a
-// membrane of shear modulus G = k_d, so the diagonals get k = G (scaled for non-square cells).
+// is refined; springs on the border rows or columns carry half a strip. Shear is carried by the
+// cell diagonals. Under a shear gamma (engineering strain) the diagonal of a dx x dy cell, of
+// length l, stretches by +-gamma dx dy / l, so two crossed diagonals of k = G l^2 / (2 dx dy)
+// store 1/2 G gamma^2 dx dy: the energy of a membrane of shear modulus G over the cell. With
+// `diagonals = "shared"` a cell keeps only the diagonal its two triangles share, alternating
+// from cell to cell (the checkerboard below), with k = G l^2 / (dx dy). (A diagonal also
+// stretches by (e_u dx^2 + e_v dy^2) / l under the normal strains; the cross term with gamma
+// has opposite signs on the two diagonal directions and cancels over a pair of cells.) Crossed
+// diagonals resist folding a cell along the triangles' shared edge, which shortens the other
+// diagonal by l (1 - cos(theta / 2)) at a fold angle theta: a spurious bending stiffness of
+// order G h^2 that locks coarse grids (it raised the Cusick drape coefficient of cotton
+// shirting from 0.59 to 0.73 at 1 cm). The lab's drape test uses shared diagonals.
 // Damping uses the same share: c = eta w / l for a viscous modulus eta (N*s/m). Warp (u) and
 // weft (v) moduli may differ: grid rows take the warp's, columns the weft's, and a mesh edge at
 // angle phi from u takes S_warp cos^2 phi + S_weft sin^2 phi.
@@ -286,21 +295,33 @@ void build_grid(const Settings& s, Model& m) {
       add_spring(m, id(i, j), id(i, j + 1), w / dy, SpringKind::kStructural, mat.stretch_weft,
                  mat.damping);
     }
-  // Crossed diagonals in a whole cell; a half cell has only the diagonal it is cut along (the
-  // other would run through the missing half).
-  const double shear_share = 2.0 * dx * dy / (dx * dx + dy * dy);
+  // Shear (see the top of the file). Crossed: both diagonals of a whole cell, each with
+  // k = G (dx^2 + dy^2) / (2 dx dy). Shared: only the diagonal its triangles share, with twice
+  // that; but the cells of a disk's border, whose corners were moved onto the outline, keep
+  // both: they are general quadrilaterals, some with a nearly flat triangle whose apex one
+  // diagonal alone leaves floppy (the hem then never came to rest). A half cell has only the
+  // diagonal it is cut along, with the crossed k: its triangle's half of the cell's shear.
+  const double crossed_share = (dx * dx + dy * dy) / (2.0 * dx * dy);
+  auto on_outline = [&](int i, int j) {  // a corner of a cell off the disk: moved onto it
+    return !cell(i - 1, j - 1) || !cell(i, j - 1) || !cell(i - 1, j) || !cell(i, j);
+  };
   for (int j = 0; j + 1 < nv; ++j)
     for (int i = 0; i + 1 < nu; ++i) {
       if (!cell(i, j)) continue;
       const bool whole = triangles_of(i, j) == kWholeCell, even = (i + j) % 2 == 0;
-      if (whole || even) {
+      const bool crossed =
+          whole && (!c.shared_diagonals || (c.shape == ClothShape::kDisk &&
+                                            (on_outline(i, j) || on_outline(i + 1, j) ||
+                                             on_outline(i, j + 1) || on_outline(i + 1, j + 1))));
+      const double share = whole && !crossed ? 2.0 * crossed_share : crossed_share;
+      if (even || crossed) {
         diagonal[id(i, j)] = next();
-        add_spring(m, id(i, j), id(i + 1, j + 1), shear_share, SpringKind::kShear, mat.shear,
+        add_spring(m, id(i, j), id(i + 1, j + 1), share, SpringKind::kShear, mat.shear,
                    mat.damping);
       }
-      if (whole || !even) {
+      if (!even || crossed) {
         crossing[id(i, j)] = next();
-        add_spring(m, id(i + 1, j), id(i, j + 1), shear_share, SpringKind::kShear, mat.shear,
+        add_spring(m, id(i + 1, j), id(i, j + 1), share, SpringKind::kShear, mat.shear,
                    mat.damping);
       }
     }
