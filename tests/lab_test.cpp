@@ -13,9 +13,10 @@ double overhang_for(double gamma) {
   return std::cbrt(gamma * m.bend_warp / (m.density * 9.81));
 }
 
-CantileverShape shape_at(double gamma, int segments) {
+CantileverShape shape_at(double gamma, int segments, bool bias = false) {
   CantileverSetup setup;
   setup.segments = segments;
+  setup.bias = bias;
   const double length = overhang_for(gamma);
   return cantilever_shape(load_scene_text(cantilever_scene(setup, length), "strip", "strip", ""),
                           length);
@@ -42,6 +43,18 @@ TEST(Cantilever, ChordAngleAtGammaEightIsTheStandardsAndConverges) {
   }
 }
 
+// A strip cut at 45 degrees to the grid (its sides straight along the cell diagonals) sits at the
+// angle of a strip along the rows: the grid has no preferred direction under load either. With
+// the sides cut as staircases of whole cells this was 43.5-46.3 degrees against 41; now the
+// difference is 1.3 / 0.7 / 0.4 degrees at 10 / 20 / 40 segments (the rows and columns that end
+// on a 45 degree side leave half a triangle each unbent, a rigidity deficit of h / 2W).
+TEST(Cantilever, BiasStripSitsAtTheAngleOfAStraightOne) {
+  for (int segments : kSanitized ? std::vector<int>{10} : std::vector<int>{10, 20, 40}) {
+    const CantileverShape straight = shape_at(8.0, segments), bias = shape_at(8.0, segments, true);
+    EXPECT_NEAR(bias.chord_angle, straight.chord_angle, 1.5) << segments << " segments";
+  }
+}
+
 // The lab inverts the test: its bending length matches (B / (W g))^(1/3) for every material.
 TEST(Cantilever, LabBendingLengthMatchesEveryLibraryMaterial) {
   // The sanitizer build checks three materials, warp only (the release build all, both ways).
@@ -64,7 +77,7 @@ TEST(Cantilever, LabBendingLengthMatchesEveryLibraryMaterial) {
   }
 }
 
-DrapeResult drape_of(const std::vector<Override>& overrides, double edge = 0.01) {
+DrapeResult drape_of(const std::vector<Override>& overrides, double edge) {
   DrapeSetup setup;
   setup.material = "cotton-shirting";
   setup.edge = edge;
@@ -72,8 +85,8 @@ DrapeResult drape_of(const std::vector<Override>& overrides, double edge = 0.01)
   return drape_test(setup);
 }
 
-// Edge length of the specimen grid: the sanitized build runs a coarser one.
-constexpr double kEdge = kSanitized ? 0.02 : 0.01;
+// Edge length of the specimen grid: the lab's default; the sanitized build runs a coarser one.
+constexpr double kEdge = kSanitized ? 0.015 : 0.0075;
 
 // The Cusick coefficient of a nearly inextensible fabric depends on the bending length
 // (B / W g)^(1/3) alone: doubling the weight and the rigidity (and the membrane moduli and
@@ -105,6 +118,16 @@ TEST(Drape, CoefficientGrowsWithRigidity) {
     EXPECT_GT(r.coefficient, previous + 0.02) << bend;
     previous = r.coefficient;
   }
+}
+
+// Halving the grid spacing from the lab's default 7.5 mm to 3.75 mm changes the coefficient by
+// at most 0.03 (0.641 -> 0.668). With crossed shear springs, which stiffened the folds of coarse
+// grids, 1 cm -> 5 mm changed it by 0.06. The sanitizer build skips it: the 3.75 mm specimen
+// takes minutes there.
+TEST(Drape, HalvingTheEdgeChangesTheCoefficientLittle) {
+  if (kSanitized) GTEST_SKIP() << "a 3.75 mm specimen; the release build runs it";
+  const DrapeResult coarse = drape_of({}, 0.0075), fine = drape_of({}, 0.00375);
+  EXPECT_NEAR(fine.coefficient, coarse.coefficient, 0.03);
 }
 
 TEST(Drape, CliWritesTheShadowAndRefusesToOverwrite) {

@@ -523,8 +523,10 @@ int main(int argc, char** argv) {
   CLI::App* cantilever_cmd =
       lab_cmd->add_subcommand("cantilever", "ASTM D1388 cantilever bending test");
   cantilever_cmd->add_option("material", cantilever_opts.material, "library material")->required();
-  cantilever_cmd->add_option("--direction", cantilever_opts.direction, "strip direction")
-      ->check(CLI::IsMember({"warp", "weft"}));
+  cantilever_cmd
+      ->add_option("--direction", cantilever_opts.direction,
+                   "strip direction: warp, weft, or bias (45 degrees to both, and to the grid)")
+      ->check(CLI::IsMember({"warp", "weft", "bias"}));
   cantilever_cmd->add_option("--segments", cantilever_opts.segments, "elements along the overhang")
       ->check(CLI::Range(4, 2000));
   cantilever_cmd->add_option("--set,-s", cantilever_opts.sets,
@@ -532,7 +534,7 @@ int main(int argc, char** argv) {
   cli::DrapeOptions drape_opts;
   CLI::App* drape_cmd = lab_cmd->add_subcommand("drape", "Cusick drape test (BS 5058, ISO 9073-9)");
   drape_cmd->add_option("material", drape_opts.material, "library material")->required();
-  drape_cmd->add_option("--edge", drape_opts.edge, "mesh spacing in metres (default 0.01)")
+  drape_cmd->add_option("--edge", drape_opts.edge, "mesh spacing in metres (default 0.0075)")
       ->check(CLI::Range(0.001, 0.05));
   drape_cmd->add_option("--out,-o", drape_opts.out,
                         "folder for the shadow PNG and final OBJ (default out/lab-drape-MATERIAL)");
