@@ -34,7 +34,7 @@ endif()
 # compare thread counts ask for threads explicitly); passive waiting avoids spinning on shared
 # cores.
 gtest_discover_tests(drape_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT
-                     "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+                     "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 # Formatting is part of the suite: code that clang-format would change fails CI.
 find_program(CLANG_FORMAT clang-format)

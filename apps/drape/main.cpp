@@ -17,6 +17,17 @@
 namespace fs = std::filesystem;
 using namespace drape;
 
+#if defined(__SANITIZE_ADDRESS__)
+// LeakSanitizer (the sanitizer build): allocations that the OpenGL driver, the X client
+// libraries, GLFW and the UndefinedBehaviorSanitizer runtime keep for the life of the process.
+// drape's own code is not listed, so a leak there still fails the run.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libLLVM\nleak:swrast_dri\nleak:libgallium\nleak:libEGL_mesa\nleak:libGLX_mesa\n"
+         "leak:libglapi\nleak:libGL.so\nleak:libEGL.so\nleak:libX11\nleak:libxcb\n"
+         "leak:libglfw\nleak:libdrm\nleak:libepoxy\nleak:libubsan.so\n";
+}
+#endif
+
 namespace {
 
 constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
