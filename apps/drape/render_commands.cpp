@@ -24,9 +24,10 @@ namespace {
 
 // A camera for the whole run: fitted to the cloth at rest and the colliders at t = 0, so that
 // the video does not move with the cloth.
-RenderCamera run_camera(const Settings& settings, const Simulation& sim, int width, int height) {
+RenderCamera run_camera(const Settings& settings, const ColliderGeometry& colliders,
+                        const Simulation& sim, int width, int height) {
   RenderScene scene;
-  add_colliders(scene, settings, 0.0);
+  colliders.add_to(scene, 0.0);
   const Model& m = sim.model();
   std::vector<Vec3> rest(m.particle_count);
   for (std::size_t i = 0; i < m.particle_count; ++i)
@@ -39,14 +40,15 @@ RenderCamera run_camera(const Settings& settings, const Simulation& sim, int wid
 
 FrameRenderer::FrameRenderer(const Settings& settings, const Simulation& sim, int width, int height)
     : settings_(settings),
-      camera_(run_camera(settings, sim, width, height)),
+      colliders_(settings),
+      camera_(run_camera(settings, colliders_, sim, width, height)),
       renderer_(std::make_unique<OffscreenRenderer>(width, height, settings.render.samples)) {}
 
 FrameRenderer::~FrameRenderer() = default;
 
 Image FrameRenderer::render(const Simulation& sim) {
   RenderScene scene;
-  add_colliders(scene, settings_, sim.state().time);
+  colliders_.add_to(scene, sim.state().time);
   set_cloth(scene, sim, DrawOptions{});
   return renderer_->render(scene, camera_, settings_.render, DrawOptions{});
 }
@@ -54,7 +56,7 @@ Image FrameRenderer::render(const Simulation& sim) {
 Image FrameRenderer::render(const std::vector<Vec3>& positions,
                             const std::vector<std::int32_t>& triangles, double t) {
   RenderScene scene;
-  add_colliders(scene, settings_, t);
+  colliders_.add_to(scene, t);
   set_cloth(scene, positions, triangles);
   return renderer_->render(scene, camera_, settings_.render, DrawOptions{});
 }

@@ -30,6 +30,7 @@ class FrameRenderer {
 
  private:
   Settings settings_;
+  ColliderGeometry colliders_;
   RenderCamera camera_;
   std::unique_ptr<OffscreenRenderer> renderer_;
 };

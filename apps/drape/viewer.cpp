@@ -138,11 +138,14 @@ Image read_window(int width, int height) {
 class Viewer {
  public:
   Viewer(const ViewOptions& o, GLFWwindow* window)
-      : options_(o), window_(window), base_(load_scene(o.scene, overrides(o.sets))) {
+      : options_(o),
+        window_(window),
+        base_(load_scene(o.scene, overrides(o.sets))),
+        colliders_(base_) {
     edited_ = base_;
     reset_simulation();
     RenderScene scene;
-    add_colliders(scene, base_, 0.0);
+    colliders_.add_to(scene, 0.0);
     set_cloth(scene, *sim_, DrawOptions{});
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
@@ -373,7 +376,7 @@ class Viewer {
 
   void draw_scene(Renderer& renderer, int width, int height) {
     RenderScene scene;
-    add_colliders(scene, sim_->settings(), sim_->state().time);
+    colliders_.add_to(scene, sim_->state().time);  // the panels never change the colliders
     set_cloth(scene, *sim_, draw_);
     if (drag_ == Drag::kGrab) {  // the grab spring, from the particle to the cursor
       const Vec3 p = position(grab_particle_);
@@ -700,6 +703,7 @@ class Viewer {
   ViewOptions options_;
   GLFWwindow* window_;
   Settings base_, edited_;
+  ColliderGeometry colliders_;
   std::unique_ptr<Simulation> sim_;
   std::vector<ScriptEvent> script_;
   Orbit orbit_, home_;

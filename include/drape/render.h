@@ -49,8 +49,24 @@ struct RenderScene {
 // Smooth normals of a mesh's triangles (area-weighted), into mesh.normals.
 void compute_normals(RenderMesh& mesh);
 
-// The scene's colliders at time t (planes as planes, every other shape tessellated). Throws
-// Error(kInput) for a collider mesh that cannot be read, as the simulation would.
+// A scene's colliders, tessellated once in their own frames (meshes read once) and posed for
+// each picture. Throws Error(kInput) for a collider mesh that cannot be read, as the
+// simulation would.
+class ColliderGeometry {
+ public:
+  explicit ColliderGeometry(const Settings& settings);
+  ~ColliderGeometry();
+  ColliderGeometry(const ColliderGeometry&) = delete;
+  ColliderGeometry& operator=(const ColliderGeometry&) = delete;
+  // The colliders at time t: planes as planes, every other shape as a mesh.
+  void add_to(RenderScene& scene, double t) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The same for one picture: ColliderGeometry(settings).add_to(scene, t).
 void add_colliders(RenderScene& scene, const Settings& settings, double t);
 // The cloth as the simulation has it now (the faces not torn), and the options' extras.
 void set_cloth(RenderScene& scene, const Simulation& sim, const DrawOptions& options);

@@ -51,13 +51,7 @@ void write_run_record(const std::string& path, const RunRecord& r) {
 
 RunRecord read_run_record(const std::string& path) {
   const std::string text = read_text(path);
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw Error(ErrorKind::kInput, fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
-                                               e.source().begin.column, e.description()));
-  }
+  const toml::table root = detail::parse_toml(text, path);
   RunRecord r;
   detail::TableReader reader(root, "", path);
   if (!reader.has("scene")) reader.fail("scene", "missing: the scene this folder was run from");

@@ -520,13 +520,7 @@ Override parse_override(std::string_view text) {
 Settings load_scene_text(std::string_view toml_text, const std::string& source,
                          const std::string& name, const std::string& base_dir,
                          const std::vector<Override>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    throw Error(ErrorKind::kInput, fmt::format("{}:{}:{}: {}", source, e.source().begin.line,
-                                               e.source().begin.column, e.description()));
-  }
+  toml::table root = detail::parse_toml(toml_text, source);
   for (const Override& o : overrides) apply_override(root, o);
 
   Settings s;

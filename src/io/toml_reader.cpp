@@ -62,6 +62,15 @@ std::string closest_match(std::string_view word, const std::vector<std::string>&
   return best;
 }
 
+toml::table parse_toml(std::string_view text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw Error(ErrorKind::kInput, fmt::format("{}:{}:{}: {}", source, e.source().begin.line,
+                                               e.source().begin.column, e.description()));
+  }
+}
+
 std::string where(const toml::node& node, const std::string& fallback_source) {
   const toml::source_region& src = node.source();
   if (src.begin.line == 0) return fallback_source;

@@ -17,6 +17,9 @@ namespace drape::detail {
 // The closest candidate within edit distance 2 (or a third of the word), or "".
 std::string closest_match(std::string_view word, const std::vector<std::string>& candidates);
 
+// Parses TOML text; a syntax error becomes Error(kInput) "source:line:col: what".
+toml::table parse_toml(std::string_view text, const std::string& source);
+
 // "file:line:col" of a node, or just the file when toml++ has no position for it.
 std::string where(const toml::node& node, const std::string& fallback_source);
 

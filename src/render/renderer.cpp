@@ -272,13 +272,14 @@ constexpr int kShadowSize = 2048;
 struct Renderer::Impl {
   GLuint lit = 0, depth = 0, line = 0;
   GLuint shadow_texture = 0, shadow_fbo = 0;
-  Buffer cloth, solid, ground, lines, points;
+  Buffer cloth, ground, lines, points;
+  std::vector<Buffer> solids;  // one per solid of the scene, grown as needed
 
   Impl() {
     lit = link(kLitVertex, kLitFragment);
     depth = link(kDepthVertex, kDepthFragment);
     line = link(kLineVertex, kLineFragment);
-    for (Buffer* b : {&cloth, &solid, &ground, &lines, &points}) b->create();
+    for (Buffer* b : {&cloth, &ground, &lines, &points}) b->create();
     glGenTextures(1, &shadow_texture);
     glBindTexture(GL_TEXTURE_2D, shadow_texture);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, kShadowSize, kShadowSize, 0,
@@ -301,7 +302,8 @@ struct Renderer::Impl {
                   fmt::format("OpenGL: the shadow framebuffer is incomplete ({:#x})", status));
   }
   ~Impl() {
-    for (Buffer* b : {&cloth, &solid, &ground, &lines, &points}) b->destroy();
+    for (Buffer* b : {&cloth, &ground, &lines, &points}) b->destroy();
+    for (Buffer& b : solids) b.destroy();
     glDeleteFramebuffers(1, &shadow_fbo);
     glDeleteTextures(1, &shadow_texture);
     for (GLuint p : {lit, depth, line}) glDeleteProgram(p);
@@ -355,6 +357,11 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
     grounds.push_back(std::move(g));
   }
 
+  // The surfaces, uploaded once for both passes.
+  if (!scene.cloth.triangles.empty()) r.cloth.upload(scene.cloth);
+  while (r.solids.size() < scene.solids.size()) r.solids.emplace_back().create();
+  for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].upload(scene.solids[k]);
+
   // Shadow pass: an orthographic view from the light over the scene's bounding sphere.
   const Mat4 light_view = look_at(centre + 3.0 * radius * light_dir, centre,
                                   std::abs(light_dir.dot(up)) > 0.99 ? up.unitOrthogonal() : up);
@@ -369,14 +376,8 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
     glUseProgram(r.depth);
     glUniformMatrix4fv(glGetUniformLocation(r.depth, "u_light_matrix"), 1, GL_FALSE,
                        light_matrix.data());
-    if (!scene.cloth.triangles.empty()) {
-      r.cloth.upload(scene.cloth);
-      r.cloth.draw_triangles();
-    }
-    for (const RenderMesh& m : scene.solids) {
-      r.solid.upload(m);
-      r.solid.draw_triangles();
-    }
+    if (!scene.cloth.triangles.empty()) r.cloth.draw_triangles();
+    for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].draw_triangles();
   }
 
   glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target_fbo));
@@ -430,14 +431,10 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
     r.ground.draw_triangles();
   }
   glPolygonOffset(1.0f, 1.0f);  // surfaces behind the wireframe and the springs
-  for (const RenderMesh& m : scene.solids) {
-    glUniform1i(uniform("u_mode"), 2);
-    r.solid.upload(m);
-    r.solid.draw_triangles();
-  }
+  glUniform1i(uniform("u_mode"), 2);
+  for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].draw_triangles();
   if (!scene.cloth.triangles.empty()) {
     glUniform1i(uniform("u_mode"), scene.cloth.colors.empty() ? 0 : 1);
-    r.cloth.upload(scene.cloth);
     r.cloth.draw_triangles();
   }
   glDisable(GL_POLYGON_OFFSET_FILL);

@@ -153,36 +153,58 @@ void compute_normals(RenderMesh& m) {
   }
 }
 
-void add_colliders(RenderScene& scene, const Settings& settings, double t) {
-  const detail::ColliderSet set(settings.colliders, settings.base_dir, settings.source);
-  for (std::size_t i = 0; i < set.size(); ++i) {
-    const detail::Collider& collider = set[i];
-    const ColliderSettings& c = collider.settings();
-    const detail::Pose pose = collider.pose_at(t);
-    RenderMesh m;
-    switch (c.type) {
-      case ColliderType::kPlane:
-        scene.planes.push_back({pose.t, (pose.R * c.normal).normalized()});
-        continue;
-      case ColliderType::kSphere:
-        add_sphere(m, Vec3::Zero(), c.radius, 64, 32);
-        break;
-      case ColliderType::kCapsule:
-        add_sphere(m, c.from, c.radius, 48, 24);
-        add_sphere(m, c.to, c.radius, 48, 24);
-        add_cylinder(m, c.from, c.to, c.radius, 48);
-        break;
-      case ColliderType::kBox:
-        add_box(m, 0.5 * c.size);
-        break;
-      case ColliderType::kMesh:
-        add_flat_mesh(m, collider.mesh()->vertices(), collider.mesh()->triangles());
-        break;
+struct ColliderGeometry::Impl {
+  detail::ColliderSet set;
+  std::vector<RenderMesh> local;  // each collider's mesh in its own frame (empty for a plane)
+
+  explicit Impl(const Settings& s) : set(s.colliders, s.base_dir, s.source) {
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      const detail::Collider& collider = set[i];
+      const ColliderSettings& c = collider.settings();
+      RenderMesh& m = local.emplace_back();
+      switch (c.type) {
+        case ColliderType::kPlane:
+          break;
+        case ColliderType::kSphere:
+          add_sphere(m, Vec3::Zero(), c.radius, 64, 32);
+          break;
+        case ColliderType::kCapsule:
+          add_sphere(m, c.from, c.radius, 48, 24);
+          add_sphere(m, c.to, c.radius, 48, 24);
+          add_cylinder(m, c.from, c.to, c.radius, 48);
+          break;
+        case ColliderType::kBox:
+          add_box(m, 0.5 * c.size);
+          break;
+        case ColliderType::kMesh:
+          add_flat_mesh(m, collider.mesh()->vertices(), collider.mesh()->triangles());
+          break;
+      }
     }
+  }
+};
+
+ColliderGeometry::ColliderGeometry(const Settings& settings)
+    : impl_(std::make_unique<Impl>(settings)) {}
+ColliderGeometry::~ColliderGeometry() = default;
+
+void ColliderGeometry::add_to(RenderScene& scene, double t) const {
+  for (std::size_t i = 0; i < impl_->set.size(); ++i) {
+    const detail::Collider& collider = impl_->set[i];
+    const detail::Pose pose = collider.pose_at(t);
+    if (collider.settings().type == ColliderType::kPlane) {
+      scene.planes.push_back({pose.t, (pose.R * collider.settings().normal).normalized()});
+      continue;
+    }
+    RenderMesh m = impl_->local[i];
     transform(m, pose);
     scene.solids.push_back(std::move(m));
   }
   update_bounds(scene);
+}
+
+void add_colliders(RenderScene& scene, const Settings& settings, double t) {
+  ColliderGeometry(settings).add_to(scene, t);
 }
 
 void set_cloth(RenderScene& scene, const Simulation& sim, const DrawOptions& options) {
