@@ -152,7 +152,8 @@ center = [0.0, %g, 0.0]
 density = %g
 stretch = %s
 shear = 50.0
-bend = 5.0
+bending = "springs"
+bend_spring = 5.0
 damping = 0.05
 drag = 0.1
 [[pin]]

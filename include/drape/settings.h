@@ -23,6 +23,11 @@ struct SimulationSettings {
   double cg_tolerance = 1e-6;   // implicit-euler: CG stops at this relative residual
   int cg_max_iterations = 500;  // implicit-euler: CG iteration cap per step
   int iterations = 1;           // xpbd: constraint iterations per step
+  // xpbd: long-range attachments (Kim, Chentanez & Mueller 2012): each particle stays within
+  // its rest distance of the nearest pinned particle, which holds inextensible cloth at few sweeps.
+  bool tethers = false;
+  // xpbd: over-relaxation factor of the distance constraints' Gauss-Seidel sweeps, in (0, 2).
+  double relaxation = 1.0;
 
   double dt() const { return 1.0 / (double(fps) * double(substeps)); }
   int frame_count() const;  // frames in `duration` (rounded to nearest)

@@ -48,6 +48,29 @@ Collider::Collider(const ColliderSettings& settings, const std::string& base_dir
     for (Vec3& p : v) p *= c.scale;
     mesh_ = std::make_shared<MeshShape>(std::move(v), m.triangles, c.mesh);
   }
+  switch (c.type) {  // the bounding sphere, in the shape's frame
+    case ColliderType::kPlane:
+      break;  // unbounded
+    case ColliderType::kSphere:
+      bound_radius_ = c.radius;
+      break;
+    case ColliderType::kCapsule:
+      bound_centre_ = 0.5 * (c.from + c.to);
+      bound_radius_ = 0.5 * (c.to - c.from).norm() + c.radius;
+      break;
+    case ColliderType::kBox:
+      bound_radius_ = 0.5 * c.size.norm();
+      break;
+    case ColliderType::kMesh: {
+      Eigen::AlignedBox3d box;
+      for (const Vec3& p : mesh_->vertices()) box.extend(p);
+      bound_centre_ = box.center();
+      bound_radius_ = 0.0;
+      for (const Vec3& p : mesh_->vertices())
+        bound_radius_ = std::max(bound_radius_, (p - bound_centre_).norm());
+      break;
+    }
+  }
 }
 
 // The list of shapes.
@@ -105,9 +128,22 @@ ColliderSet::ColliderSet(const std::vector<ColliderSettings>& colliders,
 void ColliderSet::begin_step(double t0, double t1) {
   pose0_.resize(colliders_.size());
   pose1_.resize(colliders_.size());
+  bound1_.resize(colliders_.size());
+  quick_.assign(colliders_.size(), QuickTest{});
   for (std::size_t c = 0; c < colliders_.size(); ++c) {
     pose0_[c] = colliders_[c].pose_at(t0);
     pose1_[c] = colliders_[c].pose_at(t1);
+    const Collider& col = colliders_[c];
+    // Slack of a micrometre so that rounding never hides a contact at the bound itself.
+    const double r = col.bound_radius() + col.settings().thickness + 1e-6;
+    bound1_[c] << pose1_[c].apply(col.bound_centre()), std::isfinite(r) ? r * r : r;
+    if (col.moves()) continue;
+    if (std::isfinite(r)) {
+      quick_[c] = {1, bound1_[c][0], bound1_[c][1], bound1_[c][2], r * r};
+    } else if (col.settings().type == ColliderType::kPlane) {
+      const Vec3 n = pose1_[c].R * col.settings().normal;
+      quick_[c] = {2, n.x(), n.y(), n.z(), n.dot(pose1_[c].t) + col.settings().thickness + 1e-6};
+    }
   }
   dt_ = t1 - t0;
 }
@@ -116,8 +152,24 @@ ContactQuery ColliderSet::query(std::size_t c, const Vec3& x) const {
   const Collider& col = colliders_[c];
   const Vec3 local = pose1_[c].inverse(x);
   const SurfaceQuery q = col.local(local);
-  const Vec3 velocity = dt_ > 0.0 ? Vec3((x - pose0_[c].apply(local)) / dt_) : Vec3(Vec3::Zero());
+  const Vec3 velocity =
+      dt_ > 0.0 && col.moves() ? Vec3((x - pose0_[c].apply(local)) / dt_) : Vec3(Vec3::Zero());
   return {q.distance - col.settings().thickness, pose1_[c].R * q.normal, velocity};
+}
+
+bool ColliderSet::path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
+                             double bz) const {
+  const QuickTest& q = quick_[c];
+  if (q.kind == 2)  // a half-space is convex: both ends above it keeps the path above it
+    return q.x * ax + q.y * ay + q.z * az > q.r && q.x * bx + q.y * by + q.z * bz > q.r;
+  if (q.kind != 1) return false;
+  // The point of the segment nearest the centre, farther than the reach.
+  const double px = bx - ax, py = by - ay, pz = bz - az;
+  const double cx = q.x - ax, cy = q.y - ay, cz = q.z - az;
+  const double len2 = px * px + py * py + pz * pz;
+  const double t = len2 > 0.0 ? std::clamp((cx * px + cy * py + cz * pz) / len2, 0.0, 1.0) : 0.0;
+  const double dx = cx - t * px, dy = cy - t * py, dz = cz - t * pz;
+  return dx * dx + dy * dy + dz * dz > q.r;
 }
 
 void ColliderSet::collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
@@ -135,8 +187,10 @@ void ColliderSet::collide(State& s, const std::vector<double>& px, const std::ve
     if (s.inv_mass[i] == 0.0) continue;
     const Vec3 p0(px[i], py[i], pz[i]);
     for (int pass = 0; pass < passes; ++pass)
-      for (std::size_t c = 0; c < colliders_.size(); ++c)
+      for (std::size_t c = 0; c < colliders_.size(); ++c) {
+        if (path_clear(c, px[i], py[i], pz[i], s.x[i], s.y[i], s.z[i])) continue;
         collide_one(c, s, std::size_t(i), p0, continuous && pass == 0);
+      }
   }
 }
 
@@ -162,6 +216,14 @@ void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3
   Vec3 b = pose1_[c].inverse(Vec3(s.x[i], s.y[i], s.z[i]));
   const Vec3 path = b - a;
   const double length = path.norm();
+  // A path that stays outside the bounding sphere of the offset shape cannot touch it.
+  const double reach = col.bound_radius() + thickness + 1e-6;
+  if (std::isfinite(reach)) {
+    const Vec3 to_a = col.bound_centre() - a;
+    const double along =
+        length > 0.0 ? std::clamp(to_a.dot(path) / (length * length), 0.0, 1.0) : 0.0;
+    if ((to_a - along * path).squaredNorm() > reach * reach) return;
+  }
 
   // A path shorter than the thickness cannot cross the offset shape, which is at least twice
   // the thickness thick: the discrete test at b is then exact. Longer paths are swept.
@@ -229,7 +291,8 @@ void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3
   const Pose& P1 = pose1_[c];
   const Vec3 nw = P1.R * n;
   const Vec3 x = P1.apply(b);
-  const Vec3 surface_v = dt_ > 0.0 ? Vec3((x - pose0_[c].apply(b)) / dt_) : Vec3(Vec3::Zero());
+  const Vec3 surface_v =
+      dt_ > 0.0 && col.moves() ? Vec3((x - pose0_[c].apply(b)) / dt_) : Vec3(Vec3::Zero());
   Vec3 v_rel = Vec3(s.vx[i], s.vy[i], s.vz[i]) - surface_v;
   const double vn = v_rel.dot(nw);
   // The normal "impulse" as a displacement: the push, or stopping the approach, whichever is

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,6 +89,9 @@ class Collider {
   bool moves() const { return settings_.motion.moves(); }
   bool cached() const { return mesh_ != nullptr; }       // queries costly enough to cache clearance
   const MeshShape* mesh() const { return mesh_.get(); }  // the mesh shape, or null
+  // A sphere in the shape's frame that holds the whole shape (radius inf for a plane).
+  const Vec3& bound_centre() const { return bound_centre_; }
+  double bound_radius() const { return bound_radius_; }
 
  private:
   ColliderSettings settings_;
@@ -95,6 +99,8 @@ class Collider {
   Vec3 pivot_;
   std::shared_ptr<const MeshShape> mesh_;
   std::vector<Eigen::Quaterniond> key_rotation_;
+  Vec3 bound_centre_ = Vec3::Zero();
+  double bound_radius_ = std::numeric_limits<double>::infinity();
 };
 
 // Signed distance to a collider's offset surface (thickness included: phi < 0 is inside it),
@@ -119,6 +125,15 @@ class ColliderSet {
   void begin_step(double t0, double t1);
   // At the end pose of the step.
   ContactQuery query(std::size_t c, const Vec3& x) const;
+  // True when the point is surely outside collider c's offset surface at the end pose (beyond
+  // the bounding sphere of the shape plus its thickness, or above a still plane): a test on
+  // plain numbers, much cheaper than `query`.
+  bool point_clear(std::size_t c, double x, double y, double z) const {
+    if (quick_[c].kind != 0) return path_clear(c, x, y, z, x, y, z);
+    const Eigen::Vector4d& b = bound1_[c];
+    const double dx = x - b[0], dy = y - b[1], dz = z - b[2];
+    return dx * dx + dy * dy + dz * dz > b[3];
+  }
   // Resolves contacts after a solver step that moved particles from (px, py, pz) to s.x: each
   // particle's path is tested against each collider (continuous: the first crossing of the
   // offset surface along the path, so that nothing tunnels), pushed out, and given the contact
@@ -137,6 +152,18 @@ class ColliderSet {
   void collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0, bool continuous);
   std::vector<Collider> colliders_;
   std::vector<Pose> pose0_, pose1_;
+  // For a collider that stands still this step, a test on plain numbers in world coordinates
+  // that a path a -> b stays clear of its offset surface: outside the bounding sphere (kind 1:
+  // centre x, y, z and squared reach r) or above the plane (kind 2: unit normal x, y, z and the
+  // height r the path must keep); kind 0: no such test, always run the full one.
+  struct QuickTest {
+    int kind = 0;
+    double x = 0.0, y = 0.0, z = 0.0, r = 0.0;
+  };
+  bool path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
+                  double bz) const;
+  std::vector<QuickTest> quick_;
+  std::vector<Eigen::Vector4d> bound1_;  // world bounding sphere at pose1: centre, squared radius
   double dt_ = 0.0;
   // Cached clearance for costly shapes, per collider and particle: the shape-frame point where
   // the offset distance was last measured (xyz) and that distance (w). A path that stays inside

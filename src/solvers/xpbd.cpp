@@ -24,7 +24,10 @@
 #include "model/angle_spring.h"
 #include "model/dihedral.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 
 namespace drape {
 
@@ -63,14 +66,54 @@ Xpbd::Colouring colour_greedy(std::size_t particles, std::size_t items, Vertices
   return out;
 }
 
+// Within the step's parallel region (or serially outside one): each colour's items shared out
+// among the threads, the overflow colour on one thread, a barrier after each colour. `kernel(k)`
+// takes a position in the colour order.
+template <class Kernel>
+void for_each_colour(const Xpbd::Colouring& groups, Kernel kernel) {
+  const std::size_t colours = groups.offset.size() - 1;
+  for (std::size_t c = 0; c < colours; ++c) {
+    const std::ptrdiff_t begin = groups.offset[c], end = groups.offset[c + 1];
+    if (int(c) == groups.serial) {
+#pragma omp single
+      for (std::ptrdiff_t k = begin; k < end; ++k) kernel(k);
+    } else {
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t k = begin; k < end; ++k) kernel(k);
+    }
+  }
+}
+
 }  // namespace
 
-void Xpbd::prepare(const Model& model, StepContext&) {
+void Xpbd::prepare(const Model& model, StepContext& ctx) {
   const std::size_t n = model.particle_count, e = model.springs.size(), nh = model.hinges.size();
   springs_ = colour_greedy(n, e, [&](std::size_t k, std::int32_t* v) {
     v[0] = model.springs.a[k], v[1] = model.springs.b[k];
     return 2;
   });
+  // Within a colour, springs by their first particle: a sweep then walks the particles in order.
+  for (std::size_t c = 0; c + 1 < springs_.offset.size(); ++c) {
+    if (int(c) == springs_.serial) continue;  // the overflow colour keeps its Gauss-Seidel order
+    const auto first = [&](std::int32_t k) {
+      return std::min(model.springs.a[std::size_t(k)], model.springs.b[std::size_t(k)]);
+    };
+    std::stable_sort(springs_.order.begin() + springs_.offset[c],
+                     springs_.order.begin() + springs_.offset[c + 1],
+                     [&](std::int32_t i, std::int32_t j) { return first(i) < first(j); });
+  }
+  slot_spring_ = springs_.order;
+  spring_slot_.assign(e, 0);
+  slot_a_.resize(e), slot_b_.resize(e), slot_rest_.resize(e);
+  for (std::size_t k = 0; k < e; ++k) {
+    const auto sp = std::size_t(slot_spring_[k]);
+    spring_slot_[sp] = std::int32_t(k);
+    slot_a_[k] = model.springs.a[sp], slot_b_[k] = model.springs.b[sp];
+    slot_rest_[k] = model.springs.rest[sp];
+  }
+  slot_alpha_.assign(e, 0.0);
+  slot_damping_.assign(e, 0.0);
+  slot_lambda_.assign(e, 0.0);
   hinges_ = colour_greedy(n, nh, [&](std::size_t k, std::int32_t* v) {
     v[0] = model.hinges.a[k], v[1] = model.hinges.b[k], v[2] = model.hinges.c[k],
     v[3] = model.hinges.d[k];
@@ -81,67 +124,151 @@ void Xpbd::prepare(const Model& model, StepContext&) {
     return 3;
   });
   angle_lambda_.assign(3 * model.angles.size(), 0.0);
-  lambda_.assign(e, 0.0);
-  alpha_.assign(e, 0.0);
   hinge_lambda_.assign(nh, 0.0);
   hinge_alpha_.assign(nh, 0.0);
   compliance_dt_ = -1.0;
   for (auto* v : {&px_, &py_, &pz_}) v->assign(n, 0.0);
+  pos_.assign(4 * n, 0.0);
+  vel_.assign(4 * n, 0.0);
+  build_tethers(model, ctx);
 }
 
-// One distance constraint, eq. 18.
-void Xpbd::solve_spring(const Model& m, State& s, std::int32_t e) {
-  const double alpha = alpha_[e];  // alpha~ = alpha / h^2 = 1 / (k h^2), 0 = inextensible
-  if (alpha < 0.0) return;         // torn, or no stiffness for this kind
-  const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
-  const double wa = s.inv_mass[a], wb = s.inv_mass[b];
-  if (wa + wb == 0.0) return;
-  const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
-  const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
-  if (len < 1e-12) return;
-  const double c = len - m.springs.rest[e];
-  const double dl = (-c - alpha * lambda_[e]) / (wa + wb + alpha);
-  lambda_[e] += dl;
-  const double g = dl / len;  // dl * u = g * d: one division for the direction and the step
-  s.x[a] += wa * g * dx, s.y[a] += wa * g * dy, s.z[a] += wa * g * dz;
-  s.x[b] -= wb * g * dx, s.y[b] -= wb * g * dy, s.z[b] -= wb * g * dz;
+// Long-range attachments (Kim, Chentanez & Mueller 2012): each particle is tied to the pinned
+// or scripted particle nearest along the cloth, and may be no farther from it than their
+// distance at rest. On a whole rectangular sheet (flat and convex) that distance is the straight
+// one; on a shaped or mesh cloth it is the shortest path along the structural and shear springs,
+// longer than the true geodesic (so the tether is slack, never too tight).
+void Xpbd::build_tethers(const Model& m, const StepContext& ctx) {
+  tether_particle_.clear(), tether_anchor_.clear(), tether_length_.clear();
+  if (!ctx.tethers) return;
+  const std::size_t n = m.particle_count;
+  std::vector<std::int32_t> anchors = m.pinned;
+  for (const Model::Motion& motion : m.motions)
+    anchors.insert(anchors.end(), motion.particles.begin(), motion.particles.end());
+  if (anchors.empty()) return;
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<std::int32_t> anchor(n, -1);
+  using Entry = std::pair<double, std::int32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (std::int32_t p : anchors) {
+    dist[std::size_t(p)] = 0.0, anchor[std::size_t(p)] = p;
+    queue.emplace(0.0, p);
+  }
+  while (!queue.empty()) {  // Dijkstra from all anchors at once
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[std::size_t(i)]) continue;
+    for (std::int32_t k = ctx.adjacency_offset[std::size_t(i)];
+         k < ctx.adjacency_offset[std::size_t(i) + 1]; ++k) {
+      const auto e = std::size_t(ctx.adjacency[std::size_t(k)] >> 1);
+      if (m.springs.kind[e] == SpringKind::kBending) continue;
+      const std::int32_t j = m.springs.a[e] == i ? m.springs.b[e] : m.springs.a[e];
+      const double dj = d + m.springs.rest[e];
+      if (dj < dist[std::size_t(j)]) {
+        dist[std::size_t(j)] = dj, anchor[std::size_t(j)] = anchor[std::size_t(i)];
+        queue.emplace(dj, j);
+      }
+    }
+  }
+  const bool convex = m.grid_nu > 0 && m.grid_index.empty();
+  std::vector<std::uint8_t> is_anchor(n, 0);
+  for (std::int32_t p : anchors) is_anchor[std::size_t(p)] = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t p = anchor[i];
+    if (p < 0 || is_anchor[i]) continue;
+    const auto q = std::size_t(p);
+    const double straight =
+        std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q], m.rest_z[i] - m.rest_z[q]);
+    tether_particle_.push_back(std::int32_t(i));
+    tether_anchor_.push_back(p);
+    tether_length_.push_back(convex ? straight : dist[i]);
+  }
+}
+
+// The distance constraints, colour by colour (Macklin et al. 2016, eq. 18), on the packed
+// particles: both ends of a spring are then two cache lines, not eight.
+void Xpbd::solve_springs(double omega) {
+  const std::int32_t* __restrict sa = slot_a_.data();
+  const std::int32_t* __restrict sb = slot_b_.data();
+  const double* __restrict rest = slot_rest_.data();
+  const double* __restrict alpha = slot_alpha_.data();  // 1 / (k h^2), 0 = inextensible
+  double* __restrict lambda = slot_lambda_.data();
+  double* __restrict p = pos_.data();
+  for_each_colour(springs_, [&](std::ptrdiff_t k) {
+    if (alpha[k] < 0.0) return;  // torn, or no stiffness for this kind
+    double* __restrict pa = p + 4 * sa[k];
+    double* __restrict pb = p + 4 * sb[k];
+    const double wa = pa[3], wb = pb[3];
+    if (wa + wb == 0.0) return;
+    const double dx = pa[0] - pb[0], dy = pa[1] - pb[1], dz = pa[2] - pb[2];
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (len < 1e-12) return;
+    const double c = len - rest[k];
+    // dl * u = g * d: one division for the multiplier's step and the direction.
+    const double g = omega * (-c - alpha[k] * lambda[k]) / ((wa + wb + alpha[k]) * len);
+    lambda[k] += g * len;
+    pa[0] += wa * g * dx, pa[1] += wa * g * dy, pa[2] += wa * g * dz;
+    pb[0] -= wb * g * dx, pb[1] -= wb * g * dy, pb[2] -= wb * g * dz;
+  });
+}
+
+// Tethers are one-sided: a particle beyond its tether's length is put back on the sphere of
+// that radius about the anchor, which does not move (inverse mass 0). Each tether moves one
+// particle, so they run in parallel. They hold while the pins do and until the first tear (a
+// cut changes the distances along the cloth).
+void Xpbd::solve_tethers(const State& s) {
+  if (tether_particle_.empty() || s.broken_count > 0) return;
+  const std::ptrdiff_t count = std::ptrdiff_t(tether_particle_.size());
+  double* __restrict p = pos_.data();
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    double* __restrict pi = p + 4 * tether_particle_[std::size_t(k)];
+    const double* __restrict pa = p + 4 * tether_anchor_[std::size_t(k)];
+    if (pi[3] == 0.0 || pa[3] != 0.0) continue;  // held, or the pin let go
+    const double dx = pi[0] - pa[0], dy = pi[1] - pa[1], dz = pi[2] - pa[2];
+    const double len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
+    if (len2 <= l * l) continue;
+    const double scale = l / std::sqrt(len2);
+    pi[0] = pa[0] + scale * dx, pi[1] = pa[1] + scale * dy, pi[2] = pa[2] + scale * dz;
+  }
 }
 
 // The bending constraint C = theta - theta0 of a hinge, with compliance 1/k (Macklin et al.
 // 2016, eq. 18 with the gradient of model/dihedral.h).
-void Xpbd::solve_hinge(const Model& m, State& s, std::int32_t h) {
+void Xpbd::solve_hinge(const Model& m, std::int32_t h) {
   const double alpha = hinge_alpha_[h];
   if (alpha < 0.0) return;
   const std::int32_t v[4] = {m.hinges.a[h], m.hinges.b[h], m.hinges.c[h], m.hinges.d[h]};
   Vec3 x[4], g[4];
-  for (int k = 0; k < 4; ++k) x[k] = Vec3(s.x[v[k]], s.y[v[k]], s.z[v[k]]);
+  for (int k = 0; k < 4; ++k) x[k] = packed(v[k]);
   double theta = 0.0;
   if (!detail::dihedral(x[0], x[1], x[2], x[3], theta, g)) return;
   double w = 0.0;
-  for (int k = 0; k < 4; ++k) w += s.inv_mass[v[k]] * g[k].squaredNorm();
+  for (int k = 0; k < 4; ++k) w += pos_[4 * std::size_t(v[k]) + 3] * g[k].squaredNorm();
   if (w == 0.0) return;
   const double dl = (-(theta - m.hinges.rest_angle[h]) - alpha * hinge_lambda_[h]) / (w + alpha);
   hinge_lambda_[h] += dl;
   for (int k = 0; k < 4; ++k) {
-    const double step = s.inv_mass[v[k]] * dl;
-    s.x[v[k]] += step * g[k].x(), s.y[v[k]] += step * g[k].y(), s.z[v[k]] += step * g[k].z();
+    const double step = pos_[4 * std::size_t(v[k]) + 3] * dl;
+    double* q = &pos_[4 * std::size_t(v[k])];
+    q[0] += step * g[k].x(), q[1] += step * g[k].y(), q[2] += step * g[k].z();
   }
 }
 
 // An angle spring as three scalar constraints, the components of r = t2 - t1, each with
 // compliance 1/k and its own multiplier, solved one after the other (Gauss-Seidel).
-void Xpbd::solve_angle(const Model& m, State& s, std::int32_t k, double h) {
+void Xpbd::solve_angle(const Model& m, std::int32_t k, double h) {
   const double stiffness = m.angles.stiffness[k];
   if (!(stiffness > 0.0)) return;
   const double alpha = 1.0 / (stiffness * h * h);
   const std::int32_t v[3] = {m.angles.a[k], m.angles.b[k], m.angles.c[k]};
-  const double w[3] = {s.inv_mass[v[0]], s.inv_mass[v[1]], s.inv_mass[v[2]]};
+  const double w[3] = {pos_[4 * std::size_t(v[0]) + 3], pos_[4 * std::size_t(v[1]) + 3],
+                       pos_[4 * std::size_t(v[2]) + 3]};
   if (w[0] + w[1] + w[2] == 0.0) return;
   for (int axis = 0; axis < 3; ++axis) {
-    auto at = [&s](std::int32_t i) { return Vec3(s.x[i], s.y[i], s.z[i]); };
     Vec3 r;
     Eigen::Matrix3d p1, p2;
-    if (!detail::angle_spring(at(v[0]), at(v[1]), at(v[2]), r, p1, p2)) return;
+    if (!detail::angle_spring(packed(v[0]), packed(v[1]), packed(v[2]), r, p1, p2)) return;
     const Vec3 g[3] = {p1.row(axis).transpose(), -(p1 + p2).row(axis).transpose(),
                        p2.row(axis).transpose()};
     const double wsum =
@@ -151,38 +278,47 @@ void Xpbd::solve_angle(const Model& m, State& s, std::int32_t k, double h) {
     lambda += dl;
     for (int j = 0; j < 3; ++j) {
       const double step = w[j] * dl;
-      s.x[v[j]] += step * g[j].x(), s.y[v[j]] += step * g[j].y(), s.z[v[j]] += step * g[j].z();
+      double* q = &pos_[4 * std::size_t(v[j])];
+      q[0] += step * g[j].x(), q[1] += step * g[j].y(), q[2] += step * g[j].z();
     }
   }
 }
 
-// Backward Euler of the spring's damping force on its two ends alone: the relative velocity
+// Backward Euler of each spring's damping force on its two ends alone: the relative velocity
 // along the spring is multiplied by 1 / (1 + c h (w_a + w_b)), stable for any c and h.
-void Xpbd::damp_spring(const Model& m, State& s, std::int32_t e, double h) {
-  const double c = s.damping[e];
-  if (c <= 0.0) return;
-  const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
-  const double w = s.inv_mass[a] + s.inv_mass[b];
-  if (w == 0.0) return;
-  const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
-  const double len2 = dx * dx + dy * dy + dz * dz;
-  if (len2 < 1e-24) return;
-  // With d unnormalised, (v_rel . d) d / |d|^2 is the relative velocity along the spring: no
-  // square root needed.
-  const double rel = (s.vx[a] - s.vx[b]) * dx + (s.vy[a] - s.vy[b]) * dy + (s.vz[a] - s.vz[b]) * dz;
-  const double p = -rel * c * h / ((1.0 + c * h * w) * len2);
-  s.vx[a] += s.inv_mass[a] * p * dx, s.vy[a] += s.inv_mass[a] * p * dy,
-      s.vz[a] += s.inv_mass[a] * p * dz;
-  s.vx[b] -= s.inv_mass[b] * p * dx, s.vy[b] -= s.inv_mass[b] * p * dy,
-      s.vz[b] -= s.inv_mass[b] * p * dz;
+void Xpbd::damp_springs(double h) {
+  const std::int32_t* __restrict sa = slot_a_.data();
+  const std::int32_t* __restrict sb = slot_b_.data();
+  const double* __restrict damping = slot_damping_.data();
+  const double* __restrict p = pos_.data();
+  double* __restrict v = vel_.data();
+  for_each_colour(springs_, [&](std::ptrdiff_t k) {
+    const double c = damping[k];
+    if (c <= 0.0) return;
+    const std::ptrdiff_t a = 4 * std::ptrdiff_t(sa[k]), b = 4 * std::ptrdiff_t(sb[k]);
+    const double wa = p[a + 3], wb = p[b + 3], w = wa + wb;
+    if (w == 0.0) return;
+    const double dx = p[a] - p[b], dy = p[a + 1] - p[b + 1], dz = p[a + 2] - p[b + 2];
+    const double len2 = dx * dx + dy * dy + dz * dz;
+    if (len2 < 1e-24) return;
+    // With d unnormalised, (v_rel . d) d / |d|^2 is the relative velocity along the spring: no
+    // square root needed.
+    const double rel = (v[a] - v[b]) * dx + (v[a + 1] - v[b + 1]) * dy + (v[a + 2] - v[b + 2]) * dz;
+    const double q = -rel * c * h / ((1.0 + c * h * w) * len2);
+    v[a] += wa * q * dx, v[a + 1] += wa * q * dy, v[a + 2] += wa * q * dz;
+    v[b] -= wb * q * dx, v[b + 1] -= wb * q * dy, v[b + 2] -= wb * q * dz;
+  });
 }
 
 // alpha~ = 1 / (k h^2) per spring, recomputed only when dt changes or a spring tears (k = 0,
-// marked -1); k = inf gives 0, an inextensible constraint.
+// marked -1); k = inf gives 0, an inextensible constraint. The springs' damping with it.
 void Xpbd::refresh_compliance(const Model& m, const State& s, double h) {
   if (h == compliance_dt_ && s.broken_count == compliance_broken_) return;
-  for (std::size_t e = 0; e < alpha_.size(); ++e)
-    alpha_[e] = s.stiffness[e] > 0.0 ? 1.0 / (s.stiffness[e] * h * h) : -1.0;
+  for (std::size_t k = 0; k < slot_alpha_.size(); ++k) {
+    const auto e = std::size_t(slot_spring_[k]);
+    slot_alpha_[k] = s.stiffness[e] > 0.0 ? 1.0 / (s.stiffness[e] * h * h) : -1.0;
+    slot_damping_[k] = s.damping[e];
+  }
   for (std::size_t k = 0; k < hinge_alpha_.size(); ++k)
     hinge_alpha_[k] = m.hinges.stiffness[k] > 0.0 ? 1.0 / (m.hinges.stiffness[k] * h * h) : -1.0;
   compliance_dt_ = h;
@@ -192,87 +328,110 @@ void Xpbd::refresh_compliance(const Model& m, const State& s, double h) {
 void Xpbd::predict(const Model& m, State& s, const StepContext& ctx) {
   const double h = ctx.dt, gx = ctx.gravity.x(), gy = ctx.gravity.y(), gz = ctx.gravity.z();
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
-#pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (s.inv_mass[i] > 0.0) {
-      const double keep = 1.0 / (1.0 + h * ctx.drag * m.area[i] * s.inv_mass[i]);  // implicit drag
+    const double w = s.inv_mass[i];
+    if (w > 0.0) {
+      const double keep = 1.0 / (1.0 + h * ctx.drag * m.area[i] * w);  // implicit drag
       s.vx[i] = keep * s.vx[i] + h * gx;
       s.vy[i] = keep * s.vy[i] + h * gy;
       s.vz[i] = keep * s.vz[i] + h * gz;
     }
     px_[i] = s.x[i], py_[i] = s.y[i], pz_[i] = s.z[i];
-    s.x[i] += h * s.vx[i];
-    s.y[i] += h * s.vy[i];
-    s.z[i] += h * s.vz[i];
-  }
-}
-
-template <class Kernel>
-void Xpbd::for_each_colour(const Colouring& groups, const StepContext& ctx, Kernel kernel) const {
-  const std::size_t colours = groups.offset.size() - 1;
-  for (std::size_t c = 0; c < colours; ++c) {
-    const std::ptrdiff_t begin = groups.offset[c], end = groups.offset[c + 1];
-    const bool parallel = int(c) != groups.serial && std::size_t(end - begin) > kParallelGrain;
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) if (parallel)
-    for (std::ptrdiff_t k = begin; k < end; ++k) kernel(groups.order[std::size_t(k)]);
+    double* q = &pos_[4 * std::size_t(i)];
+    q[0] = s.x[i] + h * s.vx[i];
+    q[1] = s.y[i] + h * s.vy[i];
+    q[2] = s.z[i] + h * s.vz[i];
+    q[3] = w;
   }
 }
 
 // Contacts as position constraints: push out to the offset surface, then Coulomb friction on
 // the step's tangential displacement relative to the collider's surface: undone while within
 // mu_s times the normal correction (static), else shortened by mu_k times it.
-void Xpbd::solve_contacts(State& s, const StepContext& ctx) {
+void Xpbd::solve_contacts(const StepContext& ctx) {
   if (!ctx.colliders || ctx.colliders->empty()) return;
   const detail::ColliderSet& colliders = *ctx.colliders;
   const double h = ctx.dt;
-  const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
-#pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+  const std::ptrdiff_t n = std::ptrdiff_t(px_.size());
+#pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (s.inv_mass[i] == 0.0) continue;
+    double* q = &pos_[4 * std::size_t(i)];
+    if (q[3] == 0.0) continue;
     for (std::size_t c = 0; c < colliders.size(); ++c) {
-      const detail::ContactQuery q = colliders.query(c, Vec3(s.x[i], s.y[i], s.z[i]));
-      if (q.phi >= 0.0) continue;
-      const Vec3& nn = q.normal;
-      s.x[i] -= q.phi * nn.x(), s.y[i] -= q.phi * nn.y(), s.z[i] -= q.phi * nn.z();
-      const Vec3 m = Vec3(s.x[i] - px_[i], s.y[i] - py_[i], s.z[i] - pz_[i]) - h * q.velocity;
+      if (colliders.point_clear(c, q[0], q[1], q[2])) continue;
+      const detail::ContactQuery cq = colliders.query(c, Vec3(q[0], q[1], q[2]));
+      if (cq.phi >= 0.0) continue;
+      const Vec3& nn = cq.normal;
+      q[0] -= cq.phi * nn.x(), q[1] -= cq.phi * nn.y(), q[2] -= cq.phi * nn.z();
+      const Vec3 m = Vec3(q[0] - px_[i], q[1] - py_[i], q[2] - pz_[i]) - h * cq.velocity;
       const Vec3 t = m - m.dot(nn) * nn;
       const double slide = t.norm();
       if (slide <= 0.0) continue;
       const ColliderSettings& cs = colliders[c].settings();
-      const double undo = slide <= cs.static_friction * (-q.phi)
+      const double undo = slide <= cs.static_friction * (-cq.phi)
                               ? 1.0
-                              : std::min(1.0, cs.friction * (-q.phi) / slide);
-      s.x[i] -= undo * t.x(), s.y[i] -= undo * t.y(), s.z[i] -= undo * t.z();
+                              : std::min(1.0, cs.friction * (-cq.phi) / slide);
+      q[0] -= undo * t.x(), q[1] -= undo * t.y(), q[2] -= undo * t.z();
     }
   }
 }
 
+// Positions back into the state, and v = (x - x_prev) / h into the packed velocities.
+void Xpbd::update_velocities(State& s, double h) {
+  const double inv_h = 1.0 / h;
+  const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double* q = &pos_[4 * std::size_t(i)];
+    double* v = &vel_[4 * std::size_t(i)];
+    s.x[i] = q[0], s.y[i] = q[1], s.z[i] = q[2];
+    if (q[3] == 0.0) {  // scripted particles keep their scripted velocity
+      v[0] = s.vx[i], v[1] = s.vy[i], v[2] = s.vz[i];
+      continue;
+    }
+    v[0] = (q[0] - px_[i]) * inv_h;
+    v[1] = (q[1] - py_[i]) * inv_h;
+    v[2] = (q[2] - pz_[i]) * inv_h;
+  }
+}
+
+// The damped velocities back into the state.
+void Xpbd::store_velocities(State& s) {
+  const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double* v = &vel_[4 * std::size_t(i)];
+    s.vx[i] = v[0], s.vy[i] = v[1], s.vz[i] = v[2];
+  }
+}
+
+// The whole step is one parallel region: every pass below is a work-shared loop whose implicit
+// barrier orders it after the one before, so threads are started once per step rather than once
+// per colour. Each colour's items, each tether and each particle's contacts touch disjoint
+// particles, and a static schedule only splits them: the result is the same for any thread count.
 void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
   refresh_compliance(m, s, ctx.dt);
-  predict(m, s, ctx);
-  std::fill(lambda_.begin(), lambda_.end(), 0.0);
+  std::fill(slot_lambda_.begin(), slot_lambda_.end(), 0.0);
   std::fill(hinge_lambda_.begin(), hinge_lambda_.end(), 0.0);
   std::fill(angle_lambda_.begin(), angle_lambda_.end(), 0.0);
-  for (int it = 0; it < ctx.iterations; ++it) {
-    for_each_colour(springs_, ctx, [&](std::int32_t e) { solve_spring(m, s, e); });
-    for_each_colour(hinges_, ctx, [&](std::int32_t h) { solve_hinge(m, s, h); });
-    for_each_colour(angles_, ctx, [&](std::int32_t k) { solve_angle(m, s, k, ctx.dt); });
-    solve_contacts(s, ctx);
+  const double h = ctx.dt;
+  const bool parallel = m.particle_count > kParallelGrain || m.springs.size() > 4 * kParallelGrain;
+#pragma omp parallel num_threads(ctx.threads) if (parallel)
+  {
+    predict(m, s, ctx);
+    for (int it = 0; it < ctx.iterations; ++it) {
+      solve_springs(ctx.relaxation);
+      for_each_colour(hinges_, [&](std::ptrdiff_t k) { solve_hinge(m, hinges_.order[k]); });
+      for_each_colour(angles_, [&](std::ptrdiff_t k) { solve_angle(m, angles_.order[k], h); });
+      solve_tethers(s);
+      solve_contacts(ctx);
+    }
+    update_velocities(s, h);
+    damp_springs(h);
+    store_velocities(s);
   }
   ctx.solver_iterations += ctx.iterations;
-  const double inv_h = 1.0 / ctx.dt;
-  const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
-#pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (s.inv_mass[i] == 0.0) continue;  // scripted particles keep their scripted velocity
-    s.vx[i] = (s.x[i] - px_[i]) * inv_h;
-    s.vy[i] = (s.y[i] - py_[i]) * inv_h;
-    s.vz[i] = (s.z[i] - pz_[i]) * inv_h;
-  }
-  for_each_colour(springs_, ctx, [&](std::int32_t e) { damp_spring(m, s, e, ctx.dt); });
   // Tearing reads spring lengths and tensions: the constraint forces of this step, only when
   // they are needed.
   if (ctx.need_spring_lengths)
@@ -294,7 +453,7 @@ void Xpbd::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
     const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
     const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = len > 1e-12 ? 1.0 / len : 0.0;
-    const double f = lambda_[e] * inv_h2;  // along u, on end a
+    const double f = slot_lambda_[std::size_t(spring_slot_[e])] * inv_h2;  // along u, on end a
     ctx.spring_length[e] = len;
     ctx.spring_tension[e] = -f;
     ctx.spring_fx[e] = f * dx * inv;
