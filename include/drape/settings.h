@@ -26,8 +26,6 @@ struct SimulationSettings {
   // xpbd: long-range attachments (Kim, Chentanez & Mueller 2012): each particle stays within
   // its rest distance of the nearest pinned particle, which holds inextensible cloth at few sweeps.
   bool tethers = false;
-  // xpbd: over-relaxation factor of the distance constraints' Gauss-Seidel sweeps, in (0, 2).
-  double relaxation = 1.0;
 
   double dt() const { return 1.0 / (double(fps) * double(substeps)); }
   int frame_count() const;  // frames in `duration` (rounded to nearest)

@@ -72,7 +72,6 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   r.read("cg_max_iterations", s.cg_max_iterations, Range::closed(1, 100000));
   r.read("iterations", s.iterations, Range::closed(1, 10000));
   r.read("tethers", s.tethers);
-  r.read("relaxation", s.relaxation, {0.0, 2.0, true, true});
   if (s.tethers && s.solver != "xpbd")
     r.fail("tethers",
            fmt::format("tethers are constraints of simulation.solver = \"xpbd\", not of {}",

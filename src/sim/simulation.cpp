@@ -48,7 +48,6 @@ Simulation::Simulation(Settings settings)
   context_->cg_max_iterations = settings_.simulation.cg_max_iterations;
   context_->iterations = settings_.simulation.iterations;
   context_->tethers = settings_.simulation.tethers;
-  context_->relaxation = settings_.simulation.relaxation;
   context_->need_spring_lengths =
       settings_.tearing.enabled && settings_.tearing.model == TearingModel::kThreshold;
   solver_->prepare(model_, *context_);

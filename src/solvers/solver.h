@@ -58,7 +58,6 @@ struct StepContext {
   double cg_tolerance = 1e-6;        // implicit Euler: relative residual at which CG stops
   int cg_max_iterations = 500;       // implicit Euler: CG iteration cap per step
   int iterations = 1;                // xpbd: constraint iterations per step
-  double relaxation = 1.0;           // xpbd: SOR factor of the distance-constraint sweeps
   bool tethers = false;              // xpbd: long-range attachments to the pinned particles
   bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
   // Reported by the solver, accumulated over a frame by the simulation (0 for explicit ones).

@@ -134,60 +134,87 @@ void Xpbd::prepare(const Model& model, StepContext& ctx) {
 }
 
 // Long-range attachments (Kim, Chentanez & Mueller 2012): each particle is tied to the pinned
-// or scripted particle nearest along the cloth, and may be no farther from it than their
-// distance at rest. On a whole rectangular sheet (flat and convex) that distance is the straight
-// one; on a shaped or mesh cloth it is the shortest path along the structural and shear springs,
-// longer than the true geodesic (so the tether is slack, never too tight).
+// or scripted particles (to all of them when there are at most kMaxAnchors, else to the nearest
+// along the cloth) and may be no farther from each than their distance at rest. On a whole
+// rectangular sheet (flat and convex) that distance is the straight one; on a shaped or mesh
+// cloth it is the shortest path along the structural and shear springs, longer than the true
+// geodesic (so the tether is slack, never too tight). Two pins as far apart as the cloth between
+// them is long then hold that edge straight, which no number of sweeps can do.
 void Xpbd::build_tethers(const Model& m, const StepContext& ctx) {
-  tether_particle_.clear(), tether_anchor_.clear(), tether_length_.clear();
+  constexpr std::size_t kMaxAnchors = 8;
+  tether_begin_.clear(), tether_particle_.clear(), tether_anchor_.clear(), tether_length_.clear();
   if (!ctx.tethers) return;
   const std::size_t n = m.particle_count;
   std::vector<std::int32_t> anchors = m.pinned;
   for (const Model::Motion& motion : m.motions)
     anchors.insert(anchors.end(), motion.particles.begin(), motion.particles.end());
+  std::sort(anchors.begin(), anchors.end());
+  anchors.erase(std::unique(anchors.begin(), anchors.end()), anchors.end());
   if (anchors.empty()) return;
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<std::int32_t> anchor(n, -1);
-  using Entry = std::pair<double, std::int32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  for (std::int32_t p : anchors) {
-    dist[std::size_t(p)] = 0.0, anchor[std::size_t(p)] = p;
-    queue.emplace(0.0, p);
-  }
-  while (!queue.empty()) {  // Dijkstra from all anchors at once
-    const auto [d, i] = queue.top();
-    queue.pop();
-    if (d > dist[std::size_t(i)]) continue;
-    for (std::int32_t k = ctx.adjacency_offset[std::size_t(i)];
-         k < ctx.adjacency_offset[std::size_t(i) + 1]; ++k) {
-      const auto e = std::size_t(ctx.adjacency[std::size_t(k)] >> 1);
-      if (m.springs.kind[e] == SpringKind::kBending) continue;
-      const std::int32_t j = m.springs.a[e] == i ? m.springs.b[e] : m.springs.a[e];
-      const double dj = d + m.springs.rest[e];
-      if (dj < dist[std::size_t(j)]) {
-        dist[std::size_t(j)] = dj, anchor[std::size_t(j)] = anchor[std::size_t(i)];
-        queue.emplace(dj, j);
+  // Shortest paths along the springs from a set of sources: distance and nearest source.
+  const auto dijkstra = [&](const std::vector<std::int32_t>& sources, std::vector<double>& dist,
+                            std::vector<std::int32_t>& source) {
+    dist.assign(n, std::numeric_limits<double>::infinity());
+    source.assign(n, -1);
+    using Entry = std::pair<double, std::int32_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+    for (std::int32_t p : sources) {
+      dist[std::size_t(p)] = 0.0, source[std::size_t(p)] = p;
+      queue.emplace(0.0, p);
+    }
+    while (!queue.empty()) {
+      const auto [d, i] = queue.top();
+      queue.pop();
+      if (d > dist[std::size_t(i)]) continue;
+      for (std::int32_t k = ctx.adjacency_offset[std::size_t(i)];
+           k < ctx.adjacency_offset[std::size_t(i) + 1]; ++k) {
+        const auto e = std::size_t(ctx.adjacency[std::size_t(k)] >> 1);
+        if (m.springs.kind[e] == SpringKind::kBending) continue;
+        const std::int32_t j = m.springs.a[e] == i ? m.springs.b[e] : m.springs.a[e];
+        const double dj = d + m.springs.rest[e];
+        if (dj < dist[std::size_t(j)]) {
+          dist[std::size_t(j)] = dj, source[std::size_t(j)] = source[std::size_t(i)];
+          queue.emplace(dj, j);
+        }
       }
     }
+  };
+  // Per particle, its anchors and the rest distance to each (inf: not connected).
+  const bool all = anchors.size() <= kMaxAnchors;
+  const std::size_t per = all ? anchors.size() : 1;
+  std::vector<std::int32_t> anchor(n * per, -1);
+  std::vector<double> length(n * per, std::numeric_limits<double>::infinity());
+  std::vector<double> dist;
+  std::vector<std::int32_t> source;
+  for (std::size_t a = 0; a < per; ++a) {
+    dijkstra(all ? std::vector<std::int32_t>{anchors[a]} : anchors, dist, source);
+    for (std::size_t i = 0; i < n; ++i)
+      anchor[i * per + a] = source[i], length[i * per + a] = dist[i];
   }
   const bool convex = m.grid_nu > 0 && m.grid_index.empty();
   std::vector<std::uint8_t> is_anchor(n, 0);
   for (std::int32_t p : anchors) is_anchor[std::size_t(p)] = 1;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t p = anchor[i];
-    if (p < 0 || is_anchor[i]) continue;
-    const auto q = std::size_t(p);
-    const double straight =
-        std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q], m.rest_z[i] - m.rest_z[q]);
-    tether_particle_.push_back(std::int32_t(i));
-    tether_anchor_.push_back(p);
-    tether_length_.push_back(convex ? straight : dist[i]);
+    if (is_anchor[i]) continue;
+    bool first = true;
+    for (std::size_t a = 0; a < per; ++a) {
+      const std::int32_t p = anchor[i * per + a];
+      if (p < 0) continue;
+      const auto q = std::size_t(p);
+      const double straight = std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q],
+                                         m.rest_z[i] - m.rest_z[q]);
+      if (first) tether_begin_.push_back(std::int32_t(tether_anchor_.size())), first = false;
+      tether_particle_.push_back(std::int32_t(i));
+      tether_anchor_.push_back(p);
+      tether_length_.push_back(convex ? straight : length[i * per + a]);
+    }
   }
+  tether_begin_.push_back(std::int32_t(tether_anchor_.size()));
 }
 
 // The distance constraints, colour by colour (Macklin et al. 2016, eq. 18), on the packed
 // particles: both ends of a spring are then two cache lines, not eight.
-void Xpbd::solve_springs(double omega) {
+void Xpbd::solve_springs() {
   const std::int32_t* __restrict sa = slot_a_.data();
   const std::int32_t* __restrict sb = slot_b_.data();
   const double* __restrict rest = slot_rest_.data();
@@ -205,7 +232,7 @@ void Xpbd::solve_springs(double omega) {
     if (len < 1e-12) return;
     const double c = len - rest[k];
     // dl * u = g * d: one division for the multiplier's step and the direction.
-    const double g = omega * (-c - alpha[k] * lambda[k]) / ((wa + wb + alpha[k]) * len);
+    const double g = (-c - alpha[k] * lambda[k]) / ((wa + wb + alpha[k]) * len);
     lambda[k] += g * len;
     pa[0] += wa * g * dx, pa[1] += wa * g * dy, pa[2] += wa * g * dz;
     pb[0] -= wb * g * dx, pb[1] -= wb * g * dy, pb[2] -= wb * g * dz;
@@ -217,19 +244,23 @@ void Xpbd::solve_springs(double omega) {
 // particle, so they run in parallel. They hold while the pins do and until the first tear (a
 // cut changes the distances along the cloth).
 void Xpbd::solve_tethers(const State& s) {
-  if (tether_particle_.empty() || s.broken_count > 0) return;
-  const std::ptrdiff_t count = std::ptrdiff_t(tether_particle_.size());
+  if (tether_anchor_.empty() || s.broken_count > 0) return;
+  const std::ptrdiff_t groups = std::ptrdiff_t(tether_begin_.size()) - 1;
   double* __restrict p = pos_.data();
 #pragma omp for schedule(static)
-  for (std::ptrdiff_t k = 0; k < count; ++k) {
-    double* __restrict pi = p + 4 * tether_particle_[std::size_t(k)];
-    const double* __restrict pa = p + 4 * tether_anchor_[std::size_t(k)];
-    if (pi[3] == 0.0 || pa[3] != 0.0) continue;  // held, or the pin let go
-    const double dx = pi[0] - pa[0], dy = pi[1] - pa[1], dz = pi[2] - pa[2];
-    const double len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
-    if (len2 <= l * l) continue;
-    const double scale = l / std::sqrt(len2);
-    pi[0] = pa[0] + scale * dx, pi[1] = pa[1] + scale * dy, pi[2] = pa[2] + scale * dz;
+  for (std::ptrdiff_t g = 0; g < groups; ++g) {  // one particle's tethers, in order
+    for (std::int32_t k = tether_begin_[std::size_t(g)]; k < tether_begin_[std::size_t(g) + 1];
+         ++k) {
+      double* __restrict pi = p + 4 * tether_particle_[std::size_t(k)];
+      const double* __restrict pa = p + 4 * tether_anchor_[std::size_t(k)];
+      if (pi[3] == 0.0) break;     // the particle is held itself
+      if (pa[3] != 0.0) continue;  // the pin let go
+      const double dx = pi[0] - pa[0], dy = pi[1] - pa[1], dz = pi[2] - pa[2];
+      const double len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
+      if (len2 <= l * l) continue;
+      const double scale = l / std::sqrt(len2);
+      pi[0] = pa[0] + scale * dx, pi[1] = pa[1] + scale * dy, pi[2] = pa[2] + scale * dz;
+    }
   }
 }
 
@@ -421,11 +452,11 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
   {
     predict(m, s, ctx);
     for (int it = 0; it < ctx.iterations; ++it) {
-      solve_springs(ctx.relaxation);
+      solve_contacts(ctx);
+      solve_springs();
       for_each_colour(hinges_, [&](std::ptrdiff_t k) { solve_hinge(m, hinges_.order[k]); });
       for_each_colour(angles_, [&](std::ptrdiff_t k) { solve_angle(m, angles_.order[k], h); });
       solve_tethers(s);
-      solve_contacts(ctx);
     }
     update_velocities(s, h);
     damp_springs(h);

@@ -25,7 +25,7 @@ class Xpbd final : public Solver {
   // The passes of a step; each is a work-shared loop, called from inside the step's one
   // parallel region (or serially when the step runs on one thread).
   void predict(const Model& m, State& s, const StepContext& ctx);
-  void solve_springs(double omega);
+  void solve_springs();
   void solve_tethers(const State& s);
   void solve_hinge(const Model& m, std::int32_t h);
   void solve_angle(const Model& m, std::int32_t k, double h);
@@ -49,8 +49,9 @@ class Xpbd final : public Solver {
   std::vector<double> hinge_alpha_;    // per hinge, 1/(k h^2) in 1/(N*m*s^2); -1 = inactive
   double compliance_dt_ = -1.0;        // the dt alpha~ was computed for
   std::size_t compliance_broken_ = 0;  // broken springs when alpha~ was computed
-  // Tethers: particle tether_particle_[k] stays within tether_length_[k] of tether_anchor_[k].
-  std::vector<std::int32_t> tether_particle_, tether_anchor_;
+  // Tethers: particle tether_particle_[k] stays within tether_length_[k] of tether_anchor_[k];
+  // one particle's tethers are tether_begin_[g] .. tether_begin_[g+1].
+  std::vector<std::int32_t> tether_begin_, tether_particle_, tether_anchor_;
   std::vector<double> tether_length_;  // m
   std::vector<double> px_, py_, pz_;   // m, positions at the start of the step
   // The step works on packed particles, 4 doubles each (x, y, z, inverse mass; vx, vy, vz, 0):
