@@ -27,6 +27,7 @@ namespace {
 
 constexpr double kRadius = 0.3, kSize = 1.0, kDensity = 0.2, kClothHeight = 0.35;
 constexpr int kFps = 60;
+constexpr int kWarmupFrames = 10;  // the untimed first run: caches, page faults, thread start
 
 struct Result {
   std::string name, settings;
@@ -34,6 +35,7 @@ struct Result {
   std::size_t particles = 0, links = 0, inside = 0;
   double max_strain = 0.0, mean_strain = 0.0;
   bool failed = false;
+  std::string skipped;  // not run, and why
 };
 
 double median(std::vector<double> v) {
@@ -87,7 +89,8 @@ Result run_bullet(int n, const BulletSettings& b, int frames, int repeats) {
     world.addSoftBody(cloth);
 
     const auto begin = std::chrono::steady_clock::now();
-    for (int f = 0; f < frames; ++f)
+    const int run = rep == 0 ? std::min(frames, kWarmupFrames) : frames;
+    for (int f = 0; f < run; ++f)
       world.stepSimulation(btScalar(1.0 / kFps), b.steps_per_frame,
                            btScalar(1.0 / (kFps * b.steps_per_frame)));
     const double ms =
@@ -132,6 +135,8 @@ struct DrapeSettings {
   const char* solver;
   int substeps, iterations;
   const char* stretch;  // N/m, or "inf"
+  bool tethers = false;
+  const char* skipped = nullptr;  // why this grid is not run (too slow to be worth timing)
 };
 
 std::string scene(int n, const DrapeSettings& d, double seconds) {
@@ -143,6 +148,7 @@ fps = %d
 substeps = %d
 iterations = %d
 solver = "%s"
+tethers = %s
 cg_tolerance = 1e-3
 [cloth]
 grid = [%d, %d]
@@ -165,8 +171,8 @@ radius = %g
 friction = 0.4
 thickness = 0.005
 )",
-                seconds, kFps, d.substeps, d.iterations, d.solver, n, n, kSize, kSize, kClothHeight,
-                kDensity, d.stretch, kRadius);
+                seconds, kFps, d.substeps, d.iterations, d.solver, d.tethers ? "true" : "false", n,
+                n, kSize, kSize, kClothHeight, kDensity, d.stretch, kRadius);
   return text;
 }
 
@@ -174,16 +180,21 @@ Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double 
   Result r;
   r.name = std::string("drape ") + d.solver;
   char label[128];
-  std::snprintf(label, sizeof label, "%d substeps x %d it, stretch %s N/m", d.substeps,
-                d.iterations, d.stretch);
+  std::snprintf(label, sizeof label, "%d substeps x %d it, stretch %s N/m%s", d.substeps,
+                d.iterations, d.stretch, d.tethers ? ", tethers" : "");
   r.settings = label;
+  if (d.skipped) {
+    r.skipped = d.skipped;
+    return r;
+  }
   std::vector<double> times;
   const drape::Settings s = drape::load_scene_text(scene(n, d, seconds), "peer", "peer", "");
   for (int rep = 0; rep <= repeats; ++rep) {
     drape::Simulation sim(s);
+    const int run = rep == 0 ? std::min(frames, kWarmupFrames) : frames;
     const auto begin = std::chrono::steady_clock::now();
     try {
-      for (int f = 0; f < frames; ++f) sim.advance_frame();
+      for (int f = 0; f < run; ++f) sim.advance_frame();
     } catch (const drape::Error&) {
       r.failed = true;
       return r;
@@ -233,44 +244,69 @@ int main(int argc, char** argv) {
   std::vector<int> grids = {70, 128, 256};
   int repeats = 3;
   double seconds = 3.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  const auto usage = [](const char* what) {
+    std::fprintf(stderr,
+                 "drape_peer_bench: %s\nusage: drape_peer_bench [--grids 70,128,256] [--repeats "
+                 "3] [--seconds 3]\n",
+                 what);
+    return 2;
+  };
+  for (int i = 1; i < argc; i += 2) {
+    if (i + 1 >= argc) return usage("an option without its value");
     if (!std::strcmp(argv[i], "--grids"))
       grids = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeats"))
-      repeats = std::max(1, std::atoi(argv[i + 1]));
+      repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seconds"))
       seconds = std::atof(argv[i + 1]);
-    else {
-      std::fprintf(stderr,
-                   "usage: drape_peer_bench [--grids 70,128,256] [--repeats 3] [--seconds 3]\n");
-      return 2;
-    }
+    else
+      return usage("unknown option");
   }
-  const int frames = int(std::lround(seconds * kFps));
+  if (grids.empty() || *std::min_element(grids.begin(), grids.end()) < 2 ||
+      *std::max_element(grids.begin(), grids.end()) > 1024)
+    return usage("--grids: sizes from 2 to 1024");
+  if (repeats < 1 || repeats > 100) return usage("--repeats: from 1 to 100");
+  if (!(seconds > 0.0 && seconds <= 60.0)) return usage("--seconds: more than 0, at most 60");
+  const int frames = std::max(1, int(std::lround(seconds * kFps)));
   const BulletSettings bullet_default{"default: 1 iteration, 1 step/frame, voxel 0.25 m", 1, 1,
                                       0.25};
   const BulletSettings bullet_tuned{"10 iterations, 4 steps/frame, voxel 0.025 m", 10, 4, 0.025};
   std::printf(
       "Peer benchmark: 1 m cloth, 0.2 kg/m^2, two corners pinned, over a sphere r = 0.3 m, "
-      "60 Hz, %g s; ms/frame = median of %d runs after a warm-up; strain of structural links "
+      "60 Hz, %g s; ms/frame = median of %d runs after a %d-frame warm-up; strain of structural "
+      "links "
       "at the end.\n\n",
-      seconds, repeats);
+      seconds, repeats, kWarmupFrames);
   std::printf(
       "| grid | engine | settings | ms/frame | particles | links/springs | max strain | "
       "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : grids) {
+    // Each solver at the least work found to keep the structural links within 2 % with no
+    // particle inside the sphere (bench/results/peer-dev-2core.md): the implicit solver at
+    // 10 kN/m in one step per frame; XPBD inextensible with tethers, one sweep per substep,
+    // substeps growing with the grid (Gauss-Seidel needs more sweeps on longer chains);
+    // symplectic Euler at 10 kN/m within its stability limit, which shrinks as 1 / n.
     const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
+    const int xpbd_substeps = int(std::lround(60.0 * n / 70.0));
     const std::vector<DrapeSettings> drape_cases = {
-        {"implicit-euler", 1, 1, "5000"},
-        {"xpbd", 20, 4, "inf"},
-        {"symplectic-euler", 3 * scaled, 1, "5000"},
+        {"implicit-euler", 1, 1, "10000"},
+        {"xpbd", xpbd_substeps, 1, "inf", true},
+        {"symplectic-euler", 6 * scaled, 1, "10000", false,
+         n > 128 ? "not run: its stability limit needs ~1 800 substeps per frame here, several "
+                   "seconds a frame"
+                 : nullptr},
     };
     std::vector<Result> rows = {run_bullet(n, bullet_default, frames, repeats),
                                 run_bullet(n, bullet_tuned, frames, repeats)};
     for (const DrapeSettings& d : drape_cases)
       rows.push_back(run_drape(n, d, frames, repeats, seconds));
     for (const Result& r : rows) {
+      if (!r.skipped.empty()) {
+        std::printf("| %d² | %s | %s | – | – | – | %s | – | – | – | – |\n", n, r.name.c_str(),
+                    r.settings.c_str(), r.skipped.c_str());
+        continue;
+      }
       if (r.failed) {
         std::printf("| %d² | %s | %s | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
                     r.settings.c_str());

@@ -160,5 +160,26 @@ TEST(Cli, ContactRunReportsPenetrationsAndSelfIntersections) {
   EXPECT_NE(header.find("collider_penetrations,self_intersections"), std::string::npos) << header;
 }
 
+// The Bullet peer benchmark (built where libbullet-dev is) runs both engines and prints its
+// table: a smoke test so that a scene-format change cannot silently break it.
+TEST(PeerBench, RunsBothEnginesAtASmallGridAndRefusesBadArguments) {
+#ifndef DRAPE_PEER_BENCH
+  GTEST_SKIP() << "drape_peer_bench is not built here (no Bullet, or no benchmarks)";
+#else
+  const CliResult r =
+      run_shell(std::string(DRAPE_PEER_BENCH) + " --grids 8 --repeats 1 --seconds 0.2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* row : {"| 8² | Bullet | 10 iterations", "| 8² | drape implicit-euler |",
+                          "| 8² | drape xpbd |", "| 8² | drape symplectic-euler |"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << "\n" << r.output;
+  EXPECT_EQ(r.output.find("blew up"), r.output.rfind("blew up"))
+      << r.output;  // Bullet's default only
+  const CliResult bad = run_shell(std::string(DRAPE_PEER_BENCH) + " --grids 1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("--grids: sizes from 2 to 1024"), std::string::npos) << bad.output;
+  EXPECT_EQ(run_shell(std::string(DRAPE_PEER_BENCH) + " --frames 3").code, 2);
+#endif
+}
+
 }  // namespace
 }  // namespace drape::test
