@@ -282,19 +282,25 @@ int main(int argc, char** argv) {
       "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : grids) {
-    // Each solver at the least work found to keep the structural links within 2 % with no
-    // particle inside the sphere (bench/results/peer-dev-2core.md): the implicit solver at
-    // 10 kN/m in one step per frame; XPBD inextensible with tethers, one sweep per substep,
-    // substeps growing with the grid (Gauss-Seidel needs more sweeps on longer chains);
-    // symplectic Euler at 10 kN/m within its stability limit, which shrinks as 1 / n.
+    // Each solver at settings found to keep the structural links within 2 % with no particle
+    // inside the sphere (bench/results/peer-dev-2core.md). The strain peaks at the pinned
+    // corners, where a finite stiffness meets a point load: it grows with the grid, so the
+    // force-based solvers' stretch modulus does too (10, 20, 40 kN/m at 70, 128, 256), the
+    // implicit solver with a second step per frame beyond 70 (one step at 10 kN/m blows up at
+    // 128), symplectic Euler within its stability limit (dt ~ h / sqrt(k)). XPBD is
+    // inextensible with tethers, one sweep per substep, the substeps growing with the grid as
+    // Gauss-Seidel needs more sweeps on longer chains.
     const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
+    const int stiffening = (n + 69) / 70;
+    const std::string stretch = std::to_string(10000 * stiffening);
+    const int symplectic_substeps = int(std::ceil(6.0 * std::sqrt(double(stiffening)) * scaled));
     const int xpbd_substeps = int(std::lround(60.0 * n / 70.0));
     const std::vector<DrapeSettings> drape_cases = {
-        {"implicit-euler", 1, 1, "10000"},
+        {"implicit-euler", n > 70 ? 2 : 1, 1, stretch.c_str()},
         {"xpbd", xpbd_substeps, 1, "inf", true},
-        {"symplectic-euler", 6 * scaled, 1, "10000", false,
-         n > 128 ? "not run: its stability limit needs ~1 800 substeps per frame here, several "
-                   "seconds a frame"
+        {"symplectic-euler", symplectic_substeps, 1, stretch.c_str(), false,
+         n > 128 ? "not run: its stability limit needs over 2 000 substeps per frame here, "
+                   "several seconds a frame"
                  : nullptr},
     };
     std::vector<Result> rows = {run_bullet(n, bullet_default, frames, repeats),
