@@ -118,8 +118,9 @@ Result run_bullet(int n, const BulletSettings& b, int frames, int repeats) {
           r.failed = true;
         if (x.length() < kRadius) ++r.inside;
       }
-      // A link stretched past 10x its rest length means the cloth blew up.
-      if (!std::isfinite(r.max_strain) || r.max_strain > 10.0) r.failed = true;
+      // Non-finite positions mean it blew up; a finite result is reported however stretched
+      // (Bullet's links can reach many times their length and come back).
+      if (!std::isfinite(r.max_strain)) r.failed = true;
     }
     world.removeSoftBody(cloth);
     delete cloth;
@@ -286,17 +287,17 @@ int main(int argc, char** argv) {
     // inside the sphere (bench/results/peer-dev-2core.md). The strain peaks at the pinned
     // corners, where a finite stiffness meets a point load: it grows with the grid, so the
     // force-based solvers' stretch modulus does too (10, 20, 40 kN/m at 70, 128, 256), the
-    // implicit solver with a second step per frame beyond 70 (one step at 10 kN/m blows up at
-    // 128), symplectic Euler within its stability limit (dt ~ h / sqrt(k)). XPBD is
-    // inextensible with tethers, one sweep per substep, the substeps growing with the grid as
-    // Gauss-Seidel needs more sweeps on longer chains.
+    // implicit solver with its step shrinking as 1 / n beyond 70 (one step at 20 kN/m blows up
+    // at 128 when the cloth lands, two at 40 kN/m at 256), symplectic Euler within its stability
+    // limit (dt ~ h / sqrt(k)). XPBD is inextensible with tethers, one sweep per substep, the
+    // substeps growing with the grid as Gauss-Seidel needs more sweeps on longer chains.
     const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
     const int stiffening = (n + 69) / 70;
     const std::string stretch = std::to_string(10000 * stiffening);
     const int symplectic_substeps = int(std::ceil(6.0 * std::sqrt(double(stiffening)) * scaled));
     const int xpbd_substeps = int(std::lround(60.0 * n / 70.0));
     const std::vector<DrapeSettings> drape_cases = {
-        {"implicit-euler", n > 70 ? 2 : 1, 1, stretch.c_str()},
+        {"implicit-euler", std::max(1, n / 64), 1, stretch.c_str()},
         {"xpbd", xpbd_substeps, 1, "inf", true},
         {"symplectic-euler", symplectic_substeps, 1, stretch.c_str(), false,
          n > 128 ? "not run: its stability limit needs over 2 000 substeps per frame here, "
@@ -321,8 +322,11 @@ int main(int argc, char** argv) {
       const auto ratio = [&](const Result& base) {
         return base.failed ? std::string("–") : std::to_string(r.ms / base.ms).substr(0, 5);
       };
-      std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %.3f | %.4f | %zu | %s | %s |\n", n,
-                  r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, r.max_strain,
+      // Strains past 10 (a link 11 times its length) read better in three figures.
+      char strain[64];
+      std::snprintf(strain, sizeof strain, r.max_strain > 10.0 ? "%.3g" : "%.3f", r.max_strain);
+      std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %s | %.4f | %zu | %s | %s |\n", n,
+                  r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, strain,
                   r.mean_strain, r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
       std::fflush(stdout);
     }
