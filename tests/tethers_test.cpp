@@ -11,12 +11,13 @@ namespace {
 // A 1 m sheet hanging from its two top corners, inextensible, 20 substeps of one sweep: the
 // hanging cloth pulls on the top edge, whose ends are exactly its rest length apart.
 Settings hanging_inextensible(bool tethers, int threads = 0) {
-  return load_scene("hanging", {{"cloth.grid", kSanitized ? "[16, 16]" : "[30, 30]"},
-                                {"simulation.solver", "\"xpbd\""},
-                                {"simulation.substeps", "20"},
-                                {"simulation.tethers", tethers ? "true" : "false"},
-                                {"simulation.threads", std::to_string(threads)},
-                                {"material.stretch", "inf"}});
+  return load_scene("hanging",
+                    {{"cloth.grid", "[30, 30]"},  // coarser grids stretch too little to tell
+                     {"simulation.solver", "\"xpbd\""},
+                     {"simulation.substeps", "20"},
+                     {"simulation.tethers", tethers ? "true" : "false"},
+                     {"simulation.threads", std::to_string(threads)},
+                     {"material.stretch", "inf"}});
 }
 
 // Largest strain of the structural springs.
