@@ -157,19 +157,28 @@ ContactQuery ColliderSet::query(std::size_t c, const Vec3& x) const {
   return {q.distance - col.settings().thickness, pose1_[c].R * q.normal, velocity};
 }
 
+namespace {
+
+// True when the segment a -> b keeps farther than sqrt(r2) from the centre c: the point of the
+// segment nearest c is outside the ball.
+bool segment_outside_ball(double ax, double ay, double az, double bx, double by, double bz,
+                          double cx, double cy, double cz, double r2) {
+  const double px = bx - ax, py = by - ay, pz = bz - az;
+  const double qx = cx - ax, qy = cy - ay, qz = cz - az;
+  const double len2 = px * px + py * py + pz * pz;
+  const double t = len2 > 0.0 ? std::clamp((qx * px + qy * py + qz * pz) / len2, 0.0, 1.0) : 0.0;
+  const double dx = qx - t * px, dy = qy - t * py, dz = qz - t * pz;
+  return dx * dx + dy * dy + dz * dz > r2;
+}
+
+}  // namespace
+
 bool ColliderSet::path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
                              double bz) const {
   const QuickTest& q = quick_[c];
   if (q.kind == 2)  // a half-space is convex: both ends above it keeps the path above it
     return q.x * ax + q.y * ay + q.z * az > q.r && q.x * bx + q.y * by + q.z * bz > q.r;
-  if (q.kind != 1) return false;
-  // The point of the segment nearest the centre, farther than the reach.
-  const double px = bx - ax, py = by - ay, pz = bz - az;
-  const double cx = q.x - ax, cy = q.y - ay, cz = q.z - az;
-  const double len2 = px * px + py * py + pz * pz;
-  const double t = len2 > 0.0 ? std::clamp((cx * px + cy * py + cz * pz) / len2, 0.0, 1.0) : 0.0;
-  const double dx = cx - t * px, dy = cy - t * py, dz = cz - t * pz;
-  return dx * dx + dy * dy + dz * dz > q.r;
+  return q.kind == 1 && segment_outside_ball(ax, ay, az, bx, by, bz, q.x, q.y, q.z, q.r);
 }
 
 void ColliderSet::collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
@@ -218,12 +227,10 @@ void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3
   const double length = path.norm();
   // A path that stays outside the bounding sphere of the offset shape cannot touch it.
   const double reach = col.bound_radius() + thickness + 1e-6;
-  if (std::isfinite(reach)) {
-    const Vec3 to_a = col.bound_centre() - a;
-    const double along =
-        length > 0.0 ? std::clamp(to_a.dot(path) / (length * length), 0.0, 1.0) : 0.0;
-    if ((to_a - along * path).squaredNorm() > reach * reach) return;
-  }
+  const Vec3& o = col.bound_centre();
+  if (std::isfinite(reach) && segment_outside_ball(a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), o.x(),
+                                                   o.y(), o.z(), reach * reach))
+    return;
 
   // A path shorter than the thickness cannot cross the offset shape, which is at least twice
   // the thickness thick: the discrete test at b is then exact. Longer paths are swept.
