@@ -102,11 +102,10 @@ void Xpbd::prepare(const Model& model, StepContext& ctx) {
                      springs_.order.begin() + springs_.offset[c + 1],
                      [&](std::int32_t i, std::int32_t j) { return first(i) < first(j); });
   }
-  slot_spring_ = springs_.order;
   spring_slot_.assign(e, 0);
   slot_a_.resize(e), slot_b_.resize(e), slot_rest_.resize(e);
   for (std::size_t k = 0; k < e; ++k) {
-    const auto sp = std::size_t(slot_spring_[k]);
+    const auto sp = std::size_t(springs_.order[k]);
     spring_slot_[sp] = std::int32_t(k);
     slot_a_[k] = model.springs.a[sp], slot_b_[k] = model.springs.b[sp];
     slot_rest_[k] = model.springs.rest[sp];
@@ -203,8 +202,11 @@ void Xpbd::build_tethers(const Model& m, const StepContext& ctx) {
       const auto q = std::size_t(p);
       const double straight = std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q],
                                          m.rest_z[i] - m.rest_z[q]);
-      if (first) tether_begin_.push_back(std::int32_t(tether_anchor_.size())), first = false;
-      tether_particle_.push_back(std::int32_t(i));
+      if (first) {
+        tether_begin_.push_back(std::int32_t(tether_anchor_.size()));
+        tether_particle_.push_back(std::int32_t(i));
+        first = false;
+      }
       tether_anchor_.push_back(p);
       tether_length_.push_back(convex ? straight : length[i * per + a]);
     }
@@ -249,9 +251,9 @@ void Xpbd::solve_tethers(const State& s) {
   double* __restrict p = pos_.data();
 #pragma omp for schedule(static)
   for (std::ptrdiff_t g = 0; g < groups; ++g) {  // one particle's tethers, in order
+    double* __restrict pi = p + 4 * tether_particle_[std::size_t(g)];
     for (std::int32_t k = tether_begin_[std::size_t(g)]; k < tether_begin_[std::size_t(g) + 1];
          ++k) {
-      double* __restrict pi = p + 4 * tether_particle_[std::size_t(k)];
       const double* __restrict pa = p + 4 * tether_anchor_[std::size_t(k)];
       if (pi[3] == 0.0) break;     // the particle is held itself
       if (pa[3] != 0.0) continue;  // the pin let go
@@ -346,7 +348,7 @@ void Xpbd::damp_springs(double h) {
 void Xpbd::refresh_compliance(const Model& m, const State& s, double h) {
   if (h == compliance_dt_ && s.broken_count == compliance_broken_) return;
   for (std::size_t k = 0; k < slot_alpha_.size(); ++k) {
-    const auto e = std::size_t(slot_spring_[k]);
+    const auto e = std::size_t(springs_.order[k]);
     slot_alpha_[k] = s.stiffness[e] > 0.0 ? 1.0 / (s.stiffness[e] * h * h) : -1.0;
     slot_damping_[k] = s.damping[e];
   }

@@ -38,9 +38,9 @@ class Xpbd final : public Solver {
 
   // Springs in colour order (slot k of the arrays below), each colour sorted by particle so
   // that a sweep streams through memory: ends, rest length, alpha~ = 1/(k h^2) (-1 = inactive),
-  // damping, the step's multiplier, and the spring each slot holds (and the slot of each spring).
+  // damping, the step's multiplier; and the slot of each spring.
   Colouring springs_;
-  std::vector<std::int32_t> slot_a_, slot_b_, slot_spring_, spring_slot_;
+  std::vector<std::int32_t> slot_a_, slot_b_, spring_slot_;  // springs_.order: slot -> spring
   std::vector<double> slot_rest_, slot_alpha_, slot_damping_,
       slot_lambda_;  // m, m/N/s^2, N*s/m, N*s^2
   Colouring hinges_, angles_;
@@ -49,8 +49,8 @@ class Xpbd final : public Solver {
   std::vector<double> hinge_alpha_;    // per hinge, 1/(k h^2) in 1/(N*m*s^2); -1 = inactive
   double compliance_dt_ = -1.0;        // the dt alpha~ was computed for
   std::size_t compliance_broken_ = 0;  // broken springs when alpha~ was computed
-  // Tethers: particle tether_particle_[k] stays within tether_length_[k] of tether_anchor_[k];
-  // one particle's tethers are tether_begin_[g] .. tether_begin_[g+1].
+  // Tethers: particle tether_particle_[g] stays within tether_length_[k] of tether_anchor_[k]
+  // for k in tether_begin_[g] .. tether_begin_[g+1].
   std::vector<std::int32_t> tether_begin_, tether_particle_, tether_anchor_;
   std::vector<double> tether_length_;  // m
   std::vector<double> px_, py_, pz_;   // m, positions at the start of the step
