@@ -213,92 +213,394 @@ SelfCollision::SelfCollision(const Model& model, const CollisionSettings& settin
 }
 
 void SelfCollision::topology_changed(const Model& model) {
-  std::map<std::pair<std::int32_t, std::int32_t>, int> seen;
+  const std::size_t nt = model.triangles.size() / 3;
+  std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> seen;
+  std::vector<std::uint8_t> vertex_seen(model.rest_x.size(), 0);
   edges_.clear();
-  for (std::size_t k = 0; k < model.triangles.size(); ++k) {
-    const std::int32_t a = model.triangles[k], b = model.triangles[k % 3 == 2 ? k - 2 : k + 1];
-    if (seen.emplace(std::pair{std::min(a, b), std::max(a, b)}, 0).second) {
-      edges_.push_back(std::min(a, b));
-      edges_.push_back(std::max(a, b));
+  corner_edge_.assign(3 * nt, -1);
+  owns_.assign(nt, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = model.triangles[3 * t + k], b = model.triangles[3 * t + (k + 1) % 3];
+      const auto [it, added] =
+          seen.emplace(std::pair{std::min(a, b), std::max(a, b)}, std::int32_t(edges_.size() / 2));
+      if (added) {
+        edges_.push_back(std::min(a, b));
+        edges_.push_back(std::max(a, b));
+        owns_[t] |= std::uint8_t(8 << k);
+      }
+      corner_edge_[3 * t + k] = it->second;
+      if (!vertex_seen[std::size_t(a)])
+        vertex_seen[std::size_t(a)] = 1, owns_[t] |= std::uint8_t(1 << k);
+    }
+  thin_limit2_.resize(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::int32_t* v = &model.triangles[3 * t];
+    const Vec3 a = rest(model, v[0]), b = rest(model, v[1]), c = rest(model, v[2]);
+    const double area2 = (b - a).cross(c - a).squaredNorm();  // (2 x area)^2
+    const Vec3 side[3] = {b - a, c - b, a - c};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double len2 = side[k].squaredNorm();
+      thin_limit2_[3 * t + k] =
+          std::min(kThin * kThin * reach_ * reach_, len2 > 0.0 ? 0.49 * area2 / len2 : 0.0);
     }
   }
+  build_tree(model);
   built_x_.clear();  // rebuild the candidates at the next step
 }
 
-// Candidates are found in fixed chunks (of vertices, of edges) on the OpenMP threads, each into
-// its own list, and joined in chunk order: the same list for any thread count.
+// Top down on the rest shape: each node's triangles split at the median of their centroids
+// along the longest side of the centroids' box, so that nodes are compact patches of cloth.
+void SelfCollision::build_tree(const Model& m) {
+  constexpr std::int32_t kLeaf = 4;
+  const std::size_t nt = m.triangles.size() / 3;
+  tree_tris_.resize(nt);
+  std::vector<Vec3> centre(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    tree_tris_[t] = std::int32_t(t);
+    const std::int32_t* v = &m.triangles[3 * t];
+    centre[t] = (rest(m, v[0]) + rest(m, v[1]) + rest(m, v[2])) / 3.0;
+  }
+  nodes_.clear();
+  nodes_.reserve(2 * nt / kLeaf + 1);
+  // Depth first, so that a node's first child is the node after it; balanced, so the depth
+  // is about log2(triangles / 4).
+  auto build = [&](auto& self, std::int32_t first, std::int32_t count) -> void {
+    const std::size_t node = nodes_.size();
+    nodes_.push_back(
+        Node{Box{Vec3::Zero(), Vec3::Zero()}, Vec3::UnitZ(), 0.0, first, count, -1, 0, 0});
+    if (count <= kLeaf) return;
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (std::int32_t k = first; k < first + count; ++k) {
+      lo = lo.cwiseMin(centre[std::size_t(tree_tris_[std::size_t(k)])]);
+      hi = hi.cwiseMax(centre[std::size_t(tree_tris_[std::size_t(k)])]);
+    }
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    const std::int32_t half = count / 2;
+    std::int32_t* begin = tree_tris_.data() + first;
+    std::nth_element(begin, begin + half, begin + count, [&](std::int32_t x, std::int32_t y) {
+      const double cx = centre[std::size_t(x)][axis], cy = centre[std::size_t(y)][axis];
+      return cx < cy || (cx == cy && x < y);
+    });
+    self(self, first, half);
+    nodes_[node].right = std::int32_t(nodes_.size());
+    self(self, first + half, count - half);
+  };
+  if (nt > 0) build(build, 0, std::int32_t(nt));
+  // Border vertices: those of the node's triangles that fewer of the node's triangles hold than
+  // the whole mesh does.
+  std::vector<std::int32_t> uses(m.rest_x.size(), 0), local;
+  for (std::int32_t v : m.triangles) ++uses[std::size_t(v)];
+  borders_.clear();
+  for (Node& node : nodes_) {
+    local.clear();
+    for (std::int32_t k = node.first; k < node.first + node.count; ++k)
+      for (int c = 0; c < 3; ++c)
+        local.push_back(m.triangles[3 * std::size_t(tree_tris_[std::size_t(k)]) + std::size_t(c)]);
+    std::sort(local.begin(), local.end());
+    node.border_first = std::int32_t(borders_.size());
+    for (std::size_t i = 0; i < local.size();) {
+      std::size_t j = i;
+      while (j < local.size() && local[j] == local[i]) ++j;
+      if (std::int32_t(j - i) < uses[std::size_t(local[i])]) borders_.push_back(local[i]);
+      i = j;
+    }
+    node.border_count = std::int32_t(borders_.size()) - node.border_first;
+  }
+}
+
+// Whether two nodes share a vertex (a merge of their sorted border lists).
+bool SelfCollision::touching(const Node& a, const Node& b) const {
+  const std::int32_t* p = borders_.data() + a.border_first;
+  const std::int32_t* pe = p + a.border_count;
+  const std::int32_t* q = borders_.data() + b.border_first;
+  const std::int32_t* qe = q + b.border_count;
+  while (p < pe && q < qe) {
+    if (*p == *q) return true;
+    if (*p < *q)
+      ++p;
+    else
+      ++q;
+  }
+  return false;
+}
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A patch whose normals all lie within 60 degrees of one axis is a height field over the plane
+// normal to it and cannot touch itself (Volino & Magnenat-Thalmann 1994, "Efficient
+// self-collision detection on smoothly discretized surface animations using geometrical shape
+// regularity"); its pairs are skipped. (Their test asks below 90 degrees and a contour that
+// does not cross itself in projection; the stricter angle, and the unsafe vertices of refit,
+// stand in for the contour test.)
+constexpr double kFlatCone = kPi / 3.0;
+
+// A cone holding cones (a1, h1) and (a2, h2), with unit axes and half-angles in radians: about
+// the bisector of the axes (Provot 1997, "Collision and self-collision handling in cloth model
+// dedicated to design garments", section 3: normal cones merged up the tree).
+void merge_cones(const Vec3& a1, double h1, const Vec3& a2, double h2, Vec3& axis, double& half) {
+  const Vec3 sum = a1 + a2;
+  const double len = sum.norm();
+  half = std::max(h1, h2) + 0.5 * std::acos(std::clamp(a1.dot(a2), -1.0, 1.0));
+  if (half >= kPi || !(len > 1e-9)) {
+    axis = a1, half = kPi;
+    return;
+  }
+  axis = sum / len;
+}
+
+// Whether cones (a1, h1) and (a2, h2) fit in one of half-angle below `limit` (the smallest
+// such cone has half-angle max(h1, h2, (angle between axes + h1 + h2) / 2)).
+bool cones_within(const Vec3& a1, double h1, const Vec3& a2, double h2, double limit) {
+  if (h1 >= limit || h2 >= limit) return false;
+  return std::acos(std::clamp(a1.dot(a2), -1.0, 1.0)) + h1 + h2 < 2.0 * limit;
+}
+
+}  // namespace
+
+// Boxes and normal cones from the current positions, leaves first (children come after their
+// parent in nodes_).
+void SelfCollision::refit(const Model& m, const State& s) {
+  const std::ptrdiff_t nt = std::ptrdiff_t(m.triangles.size() / 3);
+  tri_box_.resize(std::size_t(nt));
+  tri_normal_.resize(std::size_t(nt));
+  thin_.resize(std::size_t(nt));
+  const double pad = 0.5 * reach_;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nt > 2048)
+  for (std::ptrdiff_t t = 0; t < nt; ++t) {
+    const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
+    const Vec3 a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
+    tri_box_[std::size_t(t)] = {a.cwiseMin(b).cwiseMin(c) - Vec3::Constant(pad),
+                                a.cwiseMax(b).cwiseMax(c) + Vec3::Constant(pad)};
+    const Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    tri_normal_[std::size_t(t)] = len > 0.0 ? Vec3(n / len) : Vec3::Zero();
+    const Vec3 side[3] = {b - a, c - b, a - c};
+    std::uint8_t thin = 0;
+    for (std::size_t k = 0; k < 3; ++k)
+      thin |= len * len < thin_limit2_[3 * std::size_t(t) + k] * side[k].squaredNorm();
+    thin_[std::size_t(t)] = thin;
+  }
+  // A vertex is unsafe when a triangle around it is thin, or when the triangles around it turn
+  // through more than the flat cone (a crease there): a patch holding one of its triangles may
+  // meet itself around that crease, outside the patch.
+  const std::size_t np = s.x.size();
+  fan_.assign(np, Vec3::Zero());
+  squeezed_.assign(np, 0);
+  for (std::ptrdiff_t t = 0; t < nt; ++t)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t v = std::size_t(m.triangles[3 * std::size_t(t) + k]);
+      fan_[v] += tri_normal_[std::size_t(t)];
+      squeezed_[v] |= thin_[std::size_t(t)];
+    }
+  const double cos_flat = std::cos(kFlatCone);
+  for (std::ptrdiff_t t = 0; t < nt; ++t)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t v = std::size_t(m.triangles[3 * std::size_t(t) + k]);
+      const double len = fan_[v].norm();
+      if (!(len > 0.0) || tri_normal_[std::size_t(t)].dot(fan_[v]) < cos_flat * len)
+        squeezed_[v] = 1;
+    }
+  for (std::size_t i = nodes_.size(); i-- > 0;) {
+    Node& node = nodes_[i];
+    if (node.right < 0) {
+      Box box = tri_box_[std::size_t(tree_tris_[std::size_t(node.first)])];
+      Vec3 sum = Vec3::Zero();
+      bool degenerate = false;
+      for (std::int32_t k = node.first; k < node.first + node.count; ++k) {
+        const std::size_t t = std::size_t(tree_tris_[std::size_t(k)]);
+        box.lo = box.lo.cwiseMin(tri_box_[t].lo), box.hi = box.hi.cwiseMax(tri_box_[t].hi);
+        const std::int32_t* v = &m.triangles[3 * t];
+        degenerate |= tri_normal_[t].squaredNorm() == 0.0 || squeezed_[std::size_t(v[0])] ||
+                      squeezed_[std::size_t(v[1])] || squeezed_[std::size_t(v[2])];
+        sum += tri_normal_[t];
+      }
+      node.box = box;
+      const double len = sum.norm();
+      if (degenerate || !(len > 1e-9)) {
+        node.axis = Vec3::UnitZ(), node.half = kPi;
+        continue;
+      }
+      node.axis = sum / len;
+      double lowest = 1.0;
+      for (std::int32_t k = node.first; k < node.first + node.count; ++k)
+        lowest =
+            std::min(lowest, node.axis.dot(tri_normal_[std::size_t(tree_tris_[std::size_t(k)])]));
+      node.half = std::acos(std::clamp(lowest, -1.0, 1.0));
+      continue;
+    }
+    const Node& l = nodes_[i + 1];
+    const Node& r = nodes_[std::size_t(node.right)];
+    node.box = {l.box.lo.cwiseMin(r.box.lo), l.box.hi.cwiseMax(r.box.hi)};
+    merge_cones(l.axis, l.half, r.axis, r.half, node.axis, node.half);
+  }
+}
+
+// Whether no pair between the two nodes can be within the reach: their boxes are apart, or
+// they are joined and their normals together stay within the flat cone (one height field).
+bool SelfCollision::apart(const Node& a, const Node& b) const {
+  return !overlap(a.box, b.box) ||
+         (cones_within(a.axis, a.half, b.axis, b.half, kFlatCone) && touching(a, b));
+}
+
+// The top of the walk, serial: the pieces of at most kTask triangles a side it ends in become
+// tasks (b < 0: node a against itself), in a fixed order.
+void SelfCollision::plan(std::int32_t a, std::int32_t b) {
+  const Node& na = nodes_[std::size_t(a)];
+  if (b < 0) {
+    if (na.half < kFlatCone) return;
+    if (na.count <= kTask) {
+      tasks_.push_back({a, b});
+      return;
+    }
+    plan(a + 1, -1);
+    plan(na.right, -1);
+    plan(a + 1, na.right);
+    return;
+  }
+  const Node& nb = nodes_[std::size_t(b)];
+  if (apart(na, nb)) return;
+  if (na.count <= kTask && nb.count <= kTask) {
+    tasks_.push_back({a, b});
+    return;
+  }
+  if (na.count >= nb.count) {
+    plan(a + 1, b);
+    plan(na.right, b);
+  } else {
+    plan(a, b + 1);
+    plan(a, nb.right);
+  }
+}
+
+void SelfCollision::self_test(const Model& m, const State& s, std::int32_t i, Found& out) const {
+  const Node& node = nodes_[std::size_t(i)];
+  if (node.half < kFlatCone) return;
+  if (node.right < 0) {
+    for (std::int32_t a = node.first; a < node.first + node.count; ++a)
+      for (std::int32_t b = a + 1; b < node.first + node.count; ++b)
+        triangle_pair(m, s, tree_tris_[std::size_t(a)], tree_tris_[std::size_t(b)], out);
+    return;
+  }
+  self_test(m, s, i + 1, out);
+  self_test(m, s, node.right, out);
+  pair_test(m, s, i + 1, node.right, out);
+}
+
+void SelfCollision::pair_test(const Model& m, const State& s, std::int32_t a, std::int32_t b,
+                              Found& out) const {
+  const Node& na = nodes_[std::size_t(a)];
+  const Node& nb = nodes_[std::size_t(b)];
+  if (apart(na, nb)) return;
+  if (na.right < 0 && nb.right < 0) {
+    for (std::int32_t i = na.first; i < na.first + na.count; ++i)
+      for (std::int32_t j = nb.first; j < nb.first + nb.count; ++j)
+        triangle_pair(m, s, tree_tris_[std::size_t(i)], tree_tris_[std::size_t(j)], out);
+    return;
+  }
+  if (nb.right < 0 || (na.right >= 0 && na.count >= nb.count)) {  // open the larger one
+    pair_test(m, s, a + 1, b, out);
+    pair_test(m, s, na.right, b, out);
+  } else {
+    pair_test(m, s, a, b + 1, out);
+    pair_test(m, s, a, nb.right, out);
+  }
+}
+
+// The vertices and edges each of two distinct triangles tests, against the other's.
+void SelfCollision::triangle_pair(const Model& m, const State& s, std::int32_t ta, std::int32_t tb,
+                                  Found& out) const {
+  if (!overlap(tri_box_[std::size_t(ta)], tri_box_[std::size_t(tb)])) return;
+  const std::uint8_t oa = owns_[std::size_t(ta)], ob = owns_[std::size_t(tb)];
+  for (int k = 0; k < 3; ++k) {
+    if (oa & (1 << k)) vertex_candidate(m, s, m.triangles[3 * std::size_t(ta) + k], tb, out);
+    if (ob & (1 << k)) vertex_candidate(m, s, m.triangles[3 * std::size_t(tb) + k], ta, out);
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!(oa & (8 << k))) continue;
+    for (int l = 0; l < 3; ++l)
+      if (ob & (8 << l))
+        edge_candidate(m, s, corner_edge_[3 * std::size_t(ta) + k],
+                       corner_edge_[3 * std::size_t(tb) + l], out);
+  }
+}
+
+void SelfCollision::vertex_candidate(const Model& m, const State& s, std::int32_t p, std::int32_t t,
+                                     Found& out) const {
+  const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
+  if (v[0] == p || v[1] == p || v[2] == p) return;
+  const Vec3 x = at(s, p);
+  const Box& b = tri_box_[std::size_t(t)];
+  if ((x.array() < b.lo.array() - 0.5 * reach_).any() ||
+      (x.array() > b.hi.array() + 0.5 * reach_).any())
+    return;
+  int feature = 0;
+  const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
+  if ((x - q).squaredNorm() >= reach_ * reach_) return;
+  // Pairs nearer than the thickness at rest are neighbours, not contacts.
+  const double h = settings_.self_thickness;
+  const Vec3 r = rest(m, p);
+  if ((r - closest_on_triangle(r, rest(m, v[0]), rest(m, v[1]), rest(m, v[2]), feature))
+          .squaredNorm() < h * h)
+    return;
+  out.vt.push_back(p);
+  out.vt.push_back(t);
+}
+
+void SelfCollision::edge_candidate(const Model& m, const State& s, std::int32_t e, std::int32_t f,
+                                   Found& out) const {
+  const std::int32_t a = edges_[2 * std::size_t(e)], b = edges_[2 * std::size_t(e) + 1];
+  const std::int32_t c = edges_[2 * std::size_t(f)], d = edges_[2 * std::size_t(f) + 1];
+  if (a == c || a == d || b == c || b == d) return;
+  const Vec3 pa = at(s, a), pb = at(s, b), pc = at(s, c), pd = at(s, d);
+  // Boxes first: edges further apart than the reach along an axis are not candidates.
+  if (((pa.array().min(pb.array()) - reach_) > pc.array().max(pd.array())).any() ||
+      ((pc.array().min(pd.array()) - reach_) > pa.array().max(pb.array())).any())
+    return;
+  double u = 0.0, w = 0.0;
+  closest_segments(pa, pb, pc, pd, u, w);
+  if ((pa + u * (pb - pa) - pc - w * (pd - pc)).squaredNorm() >= reach_ * reach_) return;
+  const double h = settings_.self_thickness;
+  closest_segments(rest(m, a), rest(m, b), rest(m, c), rest(m, d), u, w);
+  if ((rest(m, a) + u * (rest(m, b) - rest(m, a)) - rest(m, c) - w * (rest(m, d) - rest(m, c)))
+          .squaredNorm() < h * h)
+    return;
+  out.ee.push_back(e);
+  out.ee.push_back(f);
+}
+
+// Every vertex-triangle and edge-edge pair within the reach, from a walk of the refitted tree:
+// its top serial, the tasks it ends in on the threads, each into its own lists, joined in task
+// order (the same list for any thread count).
 void SelfCollision::rebuild(const Model& m, const State& s) {
   ++rebuilds_;
   built_x_ = s.x, built_y_ = s.y, built_z_ = s.z;
-  const double h = settings_.self_thickness, cell = mean_edge(m, s) + reach_;
-  const std::size_t nt = m.triangles.size() / 3;
-  chunks_.resize(kChunks);
-  // Vertex-triangle: triangles entered by their boxes grown by the reach, vertices looked up.
-  boxes_.resize(nt);
-  for (std::size_t t = 0; t < nt; ++t) boxes_[t] = triangle_box(s, &m.triangles[3 * t], reach_);
-  hash_.build(boxes_, cell);
-  const std::ptrdiff_t np = std::ptrdiff_t(s.x.size());
-#pragma omp parallel for schedule(dynamic) num_threads(threads_)
-  for (std::ptrdiff_t chunk = 0; chunk < std::ptrdiff_t(kChunks); ++chunk) {
-    std::vector<std::int32_t>& out = chunks_[std::size_t(chunk)];
-    out.clear();
-    for (std::ptrdiff_t p = chunk * np / std::ptrdiff_t(kChunks);
-         p < (chunk + 1) * np / std::ptrdiff_t(kChunks); ++p) {
-      const Vec3 x = at(s, std::int32_t(p));
-      hash_.for_each_at(x, [&](std::int32_t t) {
-        const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
-        if (v[0] == p || v[1] == p || v[2] == p) return;
-        const Box& b = boxes_[std::size_t(t)];
-        if ((x.array() < b.lo.array()).any() || (x.array() > b.hi.array()).any()) return;
-        int feature = 0;
-        const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
-        if ((x - q).squaredNorm() >= reach_ * reach_) return;
-        // Pairs nearer than the thickness at rest are neighbours, not contacts.
-        const Vec3 r = rest(m, std::int32_t(p));
-        if ((r - closest_on_triangle(r, rest(m, v[0]), rest(m, v[1]), rest(m, v[2]), feature))
-                .squaredNorm() < h * h)
-          return;
-        out.push_back(std::int32_t(p));
-        out.push_back(t);
-      });
-    }
-  }
   vt_pairs_.clear();
-  for (const auto& c : chunks_) vt_pairs_.insert(vt_pairs_.end(), c.begin(), c.end());
-  // Edge-edge: edges' boxes grown by half the reach, overlapping pairs.
-  const std::size_t ne = edges_.size() / 2;
-  boxes_.resize(ne);
-  for (std::size_t e = 0; e < ne; ++e) {
-    const Vec3 a = at(s, edges_[2 * e]), b = at(s, edges_[2 * e + 1]);
-    boxes_[e] = {a.cwiseMin(b) - Vec3::Constant(0.5 * reach_),
-                 a.cwiseMax(b) + Vec3::Constant(0.5 * reach_)};
-  }
-  hash_.build(boxes_, cell);
-#pragma omp parallel for schedule(dynamic) num_threads(threads_)
-  for (std::ptrdiff_t chunk = 0; chunk < std::ptrdiff_t(kChunks); ++chunk) {
-    std::vector<std::int32_t>& out = chunks_[std::size_t(chunk)];
-    out.clear();
-    const std::size_t begin = std::size_t(chunk) * ne / kChunks,
-                      end = std::size_t(chunk + 1) * ne / kChunks;
-    hash_.for_each_overlap(boxes_, begin, end, [&](std::int32_t e, std::int32_t f) {
-      const std::int32_t a = edges_[2 * std::size_t(e)], b = edges_[2 * std::size_t(e) + 1];
-      const std::int32_t c = edges_[2 * std::size_t(f)], d = edges_[2 * std::size_t(f) + 1];
-      if (a == c || a == d || b == c || b == d) return;
-      double u = 0.0, w = 0.0;
-      closest_segments(at(s, a), at(s, b), at(s, c), at(s, d), u, w);
-      if ((at(s, a) + u * (at(s, b) - at(s, a)) - at(s, c) - w * (at(s, d) - at(s, c)))
-              .squaredNorm() >= reach_ * reach_)
-        return;
-      closest_segments(rest(m, a), rest(m, b), rest(m, c), rest(m, d), u, w);
-      if ((rest(m, a) + u * (rest(m, b) - rest(m, a)) - rest(m, c) - w * (rest(m, d) - rest(m, c)))
-              .squaredNorm() < h * h)
-        return;
-      out.push_back(e);
-      out.push_back(f);
-    });
-  }
   ee_pairs_.clear();
-  for (const auto& c : chunks_) ee_pairs_.insert(ee_pairs_.end(), c.begin(), c.end());
+  if (nodes_.empty()) return;
+  refit(m, s);
+  tasks_.clear();
+  plan(0, -1);
+  if (found_.size() < tasks_.size()) found_.resize(tasks_.size());
+  const std::ptrdiff_t count = std::ptrdiff_t(tasks_.size());
+#pragma omp parallel for schedule(dynamic) num_threads(threads_) if (count > 1)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    Found& out = found_[std::size_t(k)];
+    out.vt.clear();
+    out.ee.clear();
+    const Task task = tasks_[std::size_t(k)];
+    if (task.b < 0)
+      self_test(m, s, task.a, out);
+    else
+      pair_test(m, s, task.a, task.b, out);
+  }
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    const Found& f = found_[std::size_t(k)];
+    vt_pairs_.insert(vt_pairs_.end(), f.vt.begin(), f.vt.end());
+    ee_pairs_.insert(ee_pairs_.end(), f.ee.begin(), f.ee.end());
+  }
 }
 
 // Moves the pair's particles (idx, with barycentric weights w: positive on one side, negative
@@ -339,9 +641,9 @@ void SelfCollision::apply(State& s, const std::int32_t* idx, const double* w, in
   }
 }
 
-bool SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, std::int32_t t,
-                                    const std::vector<double>& px, const std::vector<double>& py,
-                                    const std::vector<double>& pz) {
+double SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, std::int32_t t,
+                                      const std::vector<double>& px, const std::vector<double>& py,
+                                      const std::vector<double>& pz, double& side) {
   const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
   const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
   int feature = 0;
@@ -349,16 +651,17 @@ bool SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, st
   const double h = settings_.self_thickness;
   Vec3 d = x - q;
   double dist = d.norm();
-  if (dist >= h) return false;
-  // The side the vertex was on at the start of the step decides the direction to push.
-  const Vec3 a0 = at(px, py, pz, v[0]), b0 = at(px, py, pz, v[1]), c0 = at(px, py, pz, v[2]);
-  const Vec3 x0 = at(px, py, pz, p);
-  const Vec3 q0 = closest_on_triangle(x0, a0, b0, c0, feature);
+  if (dist >= h) return -1.0;
   Vec3 normal = (b - a).cross(c - a);
   const double area2 = normal.norm();
-  if (!(area2 > 0.0)) return false;
+  if (!(area2 > 0.0)) return -1.0;
   normal /= area2;
-  const double side = (x0 - q0).dot((b0 - a0).cross(c0 - a0)) >= 0.0 ? 1.0 : -1.0;
+  if (side == 0.0) {  // the side the vertex was on at the start of the step: found once a step
+    const Vec3 a0 = at(px, py, pz, v[0]), b0 = at(px, py, pz, v[1]), c0 = at(px, py, pz, v[2]);
+    const Vec3 x0 = at(px, py, pz, p);
+    const Vec3 q0 = closest_on_triangle(x0, a0, b0, c0, feature);
+    side = (x0 - q0).dot((b0 - a0).cross(c0 - a0)) >= 0.0 ? 1.0 : -1.0;
+  }
   Vec3 n;
   if (d.dot(normal) * side >= 0.0 && dist > 1e-12) {
     n = d / dist;
@@ -370,12 +673,12 @@ bool SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, st
   const std::int32_t idx[4] = {p, v[0], v[1], v[2]};
   const double w[4] = {1.0, -wts.x(), -wts.y(), -wts.z()};
   apply(s, idx, w, 4, n, h - dist);
-  return true;
+  return h - dist;
 }
 
-bool SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
-                              const std::vector<double>& px, const std::vector<double>& py,
-                              const std::vector<double>& pz) {
+double SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
+                                const std::vector<double>& px, const std::vector<double>& py,
+                                const std::vector<double>& pz) {
   const std::int32_t i0 = edges_[2 * std::size_t(e)], i1 = edges_[2 * std::size_t(e) + 1];
   const std::int32_t j0 = edges_[2 * std::size_t(f)], j1 = edges_[2 * std::size_t(f) + 1];
   const Vec3 a = at(s, i0), b = at(s, i1), c = at(s, j0), d = at(s, j1);
@@ -384,7 +687,7 @@ bool SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
   const Vec3 gap = (a + u * (b - a)) - (c + w * (d - c));
   double dist = gap.norm();
   const double h = settings_.self_thickness;
-  if (dist >= h) return false;
+  if (dist >= h) return -1.0;
   const Vec3 a0 = at(px, py, pz, i0), b0 = at(px, py, pz, i1), c0 = at(px, py, pz, j0),
              d0 = at(px, py, pz, j1);
   const Vec3 gap0 = (a0 + u * (b0 - a0)) - (c0 + w * (d0 - c0));
@@ -393,14 +696,14 @@ bool SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
     n = gap / dist;
   } else {  // crossed within the step: push back along the start's separation
     const double len0 = gap0.norm();
-    if (!(len0 > 1e-12)) return false;
+    if (!(len0 > 1e-12)) return -1.0;
     n = gap0 / len0;
     dist = gap.dot(n);
   }
   const std::int32_t idx[4] = {i0, i1, j0, j1};
   const double wt[4] = {1.0 - u, u, -(1.0 - w), -w};
   apply(s, idx, wt, 4, n, h - dist);
-  return true;
+  return h - dist;
 }
 
 void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>& px,
@@ -429,58 +732,88 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
   for (std::int32_t i : touched_) mark_[std::size_t(i)] = 0;
   touched_.clear();
   mark_.resize(n, 0);
-  // Which candidates are within the thickness now: read-only, so on the threads; then
-  // Gauss-Seidel sweeps over those, in list order.
   const double h = settings_.self_thickness;
   const std::ptrdiff_t nvt = std::ptrdiff_t(vt_pairs_.size() / 2),
                        nee = std::ptrdiff_t(ee_pairs_.size() / 2);
   near_.resize(std::size_t(nvt + nee));
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nvt + nee > 4096)
+  if (nvt + nee == 0) return;
+  // How far each vertex has travelled since the rebuild, summed step by step (as |dx| + |dy| +
+  // |dz|, at least the distance): a pair that was d from the thickness when last looked at
+  // cannot be within it before its four vertices have travelled d between them.
+  if (stale) {
+    travel_.assign(n, 0.0);
+    slack_.assign(std::size_t(nvt + nee), -1.0);
+    last_x_ = s.x, last_y_ = s.y, last_z_ = s.z;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    travel_[i] += std::abs(s.x[i] - last_x_[i]) + std::abs(s.y[i] - last_y_[i]) +
+                  std::abs(s.z[i] - last_z_[i]);
+    last_x_[i] = s.x[i], last_y_[i] = s.y[i], last_z_[i] = s.z[i];
+  }
+  // Which candidates are within the thickness now: read-only but for each pair's own slack, so
+  // on the threads; then Gauss-Seidel sweeps over those, in list order.
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nvt + nee > 1024)
   for (std::ptrdiff_t k = 0; k < nvt + nee; ++k) {
+    std::int32_t idx[4];
     if (k < nvt) {
-      const std::int32_t p = vt_pairs_[2 * std::size_t(k)];
       const std::int32_t* v = &m.triangles[3 * std::size_t(vt_pairs_[2 * std::size_t(k) + 1])];
-      int feature = 0;
-      const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
-      // The triangle's box grown by the thickness first.
-      if (((x.array() + h) < a.array().min(b.array()).min(c.array())).any() ||
-          ((x.array() - h) > a.array().max(b.array()).max(c.array())).any()) {
-        near_[std::size_t(k)] = 0;
-        continue;
-      }
-      near_[std::size_t(k)] = (x - closest_on_triangle(x, a, b, c, feature)).squaredNorm() < h * h;
-      continue;
+      idx[0] = vt_pairs_[2 * std::size_t(k)], idx[1] = v[0], idx[2] = v[1], idx[3] = v[2];
+    } else {
+      const std::size_t j = 2 * std::size_t(k - nvt);
+      const std::int32_t* e = &edges_[2 * std::size_t(ee_pairs_[j])];
+      const std::int32_t* f = &edges_[2 * std::size_t(ee_pairs_[j + 1])];
+      idx[0] = e[0], idx[1] = e[1], idx[2] = f[0], idx[3] = f[1];
     }
-    const std::size_t j = 2 * std::size_t(k - nvt);
-    const std::int32_t e = ee_pairs_[j], f = ee_pairs_[j + 1];
-    const Vec3 a = at(s, edges_[2 * std::size_t(e)]), b = at(s, edges_[2 * std::size_t(e) + 1]);
-    const Vec3 c = at(s, edges_[2 * std::size_t(f)]), d = at(s, edges_[2 * std::size_t(f) + 1]);
-    // Boxes first: edges whose boxes are further apart than the thickness are not within it.
-    if (((a.array().min(b.array()) - h) > c.array().max(d.array())).any() ||
-        ((c.array().min(d.array()) - h) > a.array().max(b.array())).any()) {
+    const double moved = travel_[std::size_t(idx[0])] + travel_[std::size_t(idx[1])] +
+                         travel_[std::size_t(idx[2])] + travel_[std::size_t(idx[3])];
+    if (moved < slack_[std::size_t(k)]) {
       near_[std::size_t(k)] = 0;
       continue;
     }
-    double u = 0.0, w = 0.0;
-    closest_segments(a, b, c, d, u, w);
-    near_[std::size_t(k)] = (a + u * (b - a) - c - w * (d - c)).squaredNorm() < h * h;
+    const Vec3 p0 = at(s, idx[0]), p1 = at(s, idx[1]), p2 = at(s, idx[2]), p3 = at(s, idx[3]);
+    // Boxes first (a vertex and a triangle's box, or two edges' boxes): the gap between them
+    // along an axis is a lower bound on the distance.
+    const Vec3 lo_a = k < nvt ? p0 : Vec3(p0.cwiseMin(p1)),
+               hi_a = k < nvt ? p0 : Vec3(p0.cwiseMax(p1));
+    const Vec3 lo_b = k < nvt ? Vec3(p1.cwiseMin(p2).cwiseMin(p3)) : Vec3(p2.cwiseMin(p3));
+    const Vec3 hi_b = k < nvt ? Vec3(p1.cwiseMax(p2).cwiseMax(p3)) : Vec3(p2.cwiseMax(p3));
+    double dist = std::max((lo_b - hi_a).maxCoeff(), (lo_a - hi_b).maxCoeff());
+    if (dist < h) {
+      if (k < nvt) {
+        int feature = 0;
+        dist = (p0 - closest_on_triangle(p0, p1, p2, p3, feature)).norm();
+      } else {
+        double u = 0.0, w = 0.0;
+        closest_segments(p0, p1, p2, p3, u, w);
+        dist = (p0 + u * (p1 - p0) - p2 - w * (p3 - p2)).norm();
+      }
+    }
+    near_[std::size_t(k)] = dist < h;
+    slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
   }
   vt_active_.clear();
   ee_active_.clear();
-  for (std::ptrdiff_t k = 0; k < nvt; ++k)
-    if (near_[std::size_t(k)] && vertex_triangle(m, s, vt_pairs_[2 * std::size_t(k)],
-                                                 vt_pairs_[2 * std::size_t(k) + 1], px, py, pz))
-      vt_active_.push_back(2 * std::size_t(k));
+  for (std::ptrdiff_t k = 0; k < nvt; ++k) {
+    if (!near_[std::size_t(k)]) continue;
+    double side = 0.0;
+    if (vertex_triangle(m, s, vt_pairs_[2 * std::size_t(k)], vt_pairs_[2 * std::size_t(k) + 1], px,
+                        py, pz, side) >= 0.0)
+      vt_active_.push_back({2 * std::size_t(k), side});
+  }
   for (std::ptrdiff_t k = 0; k < nee; ++k)
     if (near_[std::size_t(nvt + k)] &&
-        edge_edge(s, ee_pairs_[2 * std::size_t(k)], ee_pairs_[2 * std::size_t(k) + 1], px, py, pz))
+        edge_edge(s, ee_pairs_[2 * std::size_t(k)], ee_pairs_[2 * std::size_t(k) + 1], px, py,
+                  pz) >= 0.0)
       ee_active_.push_back(2 * std::size_t(k));
+  // Further sweeps while some pair is still deeper than a thousandth of the thickness.
+  const double settled = 1e-3 * h;
   for (int sweep = 1; sweep < settings_.self_iterations; ++sweep) {
     bool any = false;
-    for (std::size_t k : vt_active_)
-      any |= vertex_triangle(m, s, vt_pairs_[k], vt_pairs_[k + 1], px, py, pz);
+    for (VtActive& a : vt_active_)
+      any |=
+          vertex_triangle(m, s, vt_pairs_[a.k], vt_pairs_[a.k + 1], px, py, pz, a.side) > settled;
     for (std::size_t k : ee_active_)
-      any |= edge_edge(s, ee_pairs_[k], ee_pairs_[k + 1], px, py, pz);
+      any |= edge_edge(s, ee_pairs_[k], ee_pairs_[k + 1], px, py, pz) > settled;
     if (!any) break;
   }
 }

@@ -71,27 +71,86 @@ class SelfCollision {
   const std::vector<std::int32_t>& touched() const { return touched_; }
 
  private:
+  // The tree over the triangles: built from the rest shape when the topology changes, refitted
+  // (boxes and normal cones) at each candidate rebuild.
+  struct Node {
+    Box box;                    // of its triangles, grown by half the reach
+    Vec3 axis;                  // normal cone: every triangle normal is within `half` of axis
+    double half;                // radians; pi when unknown (a degenerate triangle)
+    std::int32_t first, count;  // its triangles: tree_tris_[first, first + count)
+    std::int32_t right;         // second child (the first is the next node); -1 for a leaf
+    std::int32_t border_first, border_count;  // its border vertices: borders_[first, + count)
+  };
+  struct Task {
+    std::int32_t a, b;
+  };
+  struct Found {
+    std::vector<std::int32_t> vt, ee;
+  };
+  static constexpr std::int32_t kTask = 128;  // triangles a side, at most, in a rebuild task
+  void build_tree(const Model& model);
+  void refit(const Model& m, const State& s);
+  bool touching(const Node& a, const Node& b) const;
+  bool apart(const Node& a, const Node& b) const;
+  void plan(std::int32_t a, std::int32_t b);
+  void self_test(const Model& m, const State& s, std::int32_t node, Found& out) const;
+  void pair_test(const Model& m, const State& s, std::int32_t a, std::int32_t b, Found& out) const;
+  void triangle_pair(const Model& m, const State& s, std::int32_t ta, std::int32_t tb,
+                     Found& out) const;
+  void vertex_candidate(const Model& m, const State& s, std::int32_t p, std::int32_t t,
+                        Found& out) const;
+  void edge_candidate(const Model& m, const State& s, std::int32_t e, std::int32_t f,
+                      Found& out) const;
   void rebuild(const Model& model, const State& s);
-  bool vertex_triangle(const Model& m, State& s, std::int32_t p, std::int32_t t,
-                       const std::vector<double>& px, const std::vector<double>& py,
-                       const std::vector<double>& pz);
-  bool edge_edge(State& s, std::int32_t e, std::int32_t f, const std::vector<double>& px,
-                 const std::vector<double>& py, const std::vector<double>& pz);
+  // One pair's contact: the depth it corrected, or -1 when it is not within the thickness.
+  // `side` is the vertex's side of the triangle at the start of the step (0: not found yet).
+  double vertex_triangle(const Model& m, State& s, std::int32_t p, std::int32_t t,
+                         const std::vector<double>& px, const std::vector<double>& py,
+                         const std::vector<double>& pz, double& side);
+  double edge_edge(State& s, std::int32_t e, std::int32_t f, const std::vector<double>& px,
+                   const std::vector<double>& py, const std::vector<double>& pz);
   void apply(State& s, const std::int32_t* idx, const double* w, int count, const Vec3& n,
              double depth);
 
   CollisionSettings settings_;
   double reach_ = 0.0;               // thickness + margin: pairs nearer than this are candidates
   std::vector<std::int32_t> edges_;  // 2 per edge
-  std::vector<Box> boxes_;
-  SpatialHash hash_;
-  std::vector<std::int32_t> vt_pairs_, ee_pairs_;    // candidates, 2 ints each
-  std::vector<std::size_t> vt_active_, ee_active_;   // this step's pairs within the thickness
+  // Per triangle corner k: the edge from corner k to k + 1, and whether this triangle is the one
+  // that tests it (each edge and each vertex is tested by exactly one of its triangles, so that
+  // every candidate pair is met once).
+  std::vector<std::int32_t> corner_edge_;
+  std::vector<std::uint8_t> owns_;  // per triangle: bit k vertex k, bit 3 + k edge k
+  // Squeezed triangles: a corner nearer its opposite edge than thin_limit2_ (squared, per
+  // corner: the lesser of 1.16 reach and 0.7 of the rest height) makes every triangle around it
+  // unsafe for the flat-patch test, which only holds for cloth that has not collapsed in its
+  // own plane. (Two triangles at most 120 degrees apart keep a far corner at least 0.87 of
+  // its height from the other one.)
+  static constexpr double kThin = 1.16;
+  std::vector<double> thin_limit2_;
+  std::vector<std::uint8_t> thin_, squeezed_;  // per triangle and per vertex, refitted
+  std::vector<Vec3> fan_;                      // per vertex: sum of its triangles' normals
+  std::vector<Node> nodes_;
+  std::vector<std::int32_t> tree_tris_;
+  // Per node, sorted: its vertices that also belong to triangles outside it (two nodes are
+  // joined when they share one).
+  std::vector<std::int32_t> borders_;
+  std::vector<Box> tri_box_;  // grown by half the reach
+  std::vector<Task> tasks_;
+  std::vector<Found> found_;  // per task; kept, so that a rebuild allocates nothing once grown
+  std::vector<Vec3> tri_normal_;
+  std::vector<std::int32_t> vt_pairs_, ee_pairs_;  // candidates, 2 ints each
+  struct VtActive {
+    std::size_t k;  // into vt_pairs_
+    double side;
+  };
+  std::vector<VtActive> vt_active_;  // this step's pairs within the thickness
+  std::vector<std::size_t> ee_active_;
   std::vector<double> built_x_, built_y_, built_z_;  // positions at the last rebuild
   std::size_t rebuilds_ = 0;
-  static constexpr std::size_t kChunks = 64;       // work units of a rebuild
-  std::vector<std::vector<std::int32_t>> chunks_;  // their candidate lists
-  std::vector<std::uint8_t> near_;                 // per candidate: within the thickness now
+  std::vector<std::uint8_t> near_;  // per candidate: within the thickness now
+  // Per vertex: distance travelled since the rebuild (and where it was at the last step); per
+  // candidate: the travel of its four vertices below which it cannot be within the thickness.
+  std::vector<double> travel_, last_x_, last_y_, last_z_, slack_;
   int threads_ = 1;
   std::vector<std::int32_t> touched_;  // particles moved this step, in the order first moved
   std::vector<std::uint8_t> mark_;     // per particle: in touched_
