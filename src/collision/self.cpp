@@ -684,6 +684,7 @@ double SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
   const Vec3 a = at(s, i0), b = at(s, i1), c = at(s, j0), d = at(s, j1);
   double u = 0.0, w = 0.0;
   closest_segments(a, b, c, d, u, w);
+  if (u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0) return -1.0;  // a vertex-triangle pair's
   const Vec3 gap = (a + u * (b - a)) - (c + w * (d - c));
   double dist = gap.norm();
   const double h = settings_.self_thickness;
@@ -778,6 +779,7 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
     const Vec3 lo_b = k < nvt ? Vec3(p1.cwiseMin(p2).cwiseMin(p3)) : Vec3(p2.cwiseMin(p3));
     const Vec3 hi_b = k < nvt ? Vec3(p1.cwiseMax(p2).cwiseMax(p3)) : Vec3(p2.cwiseMax(p3));
     double dist = std::max((lo_b - hi_a).maxCoeff(), (lo_a - hi_b).maxCoeff());
+    bool at_end = false;
     if (dist < h) {
       if (k < nvt) {
         int feature = 0;
@@ -786,9 +788,12 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
         double u = 0.0, w = 0.0;
         closest_segments(p0, p1, p2, p3, u, w);
         dist = (p0 + u * (p1 - p0) - p2 - w * (p3 - p2)).norm();
+        // Nearest at an end of either edge: that end vertex is as near a triangle holding the
+        // other edge, a vertex-triangle pair that acts for it.
+        at_end = u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0;
       }
     }
-    near_[std::size_t(k)] = dist < h;
+    near_[std::size_t(k)] = dist < h && !at_end;
     slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
   }
   vt_active_.clear();
