@@ -75,6 +75,9 @@ class MeshShape {
 // Closest point on triangle abc to p: the point, and the feature it lies on (0 = face, 1..3 =
 // vertex a, b, c, 4..6 = edge ab, bc, ca). Ericson, "Real-Time Collision Detection" 5.1.5.
 Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature);
+// The same, with the point's barycentric weights on a, b and c.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature,
+                         Vec3& weights);
 
 // A collider at run time: its shape, where the scene put it, and how it moves.
 class Collider {

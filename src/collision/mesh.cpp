@@ -19,26 +19,42 @@
 
 namespace drape::detail {
 
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature) {
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature,
+                         Vec3& weights) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return feature = 1, a;
+  if (d1 <= 0.0 && d2 <= 0.0) return feature = 1, weights = {1.0, 0.0, 0.0}, a;
   const Vec3 bp = p - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return feature = 2, b;
+  if (d3 >= 0.0 && d4 <= d3) return feature = 2, weights = {0.0, 1.0, 0.0}, b;
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return feature = 4, a + (d1 / (d1 - d3)) * ab;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double t = d1 / (d1 - d3);
+    return feature = 4, weights = {1.0 - t, t, 0.0}, a + t * ab;
+  }
   const Vec3 cp = p - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return feature = 3, c;
+  if (d6 >= 0.0 && d5 <= d6) return feature = 3, weights = {0.0, 0.0, 1.0}, c;
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return feature = 6, a + (d2 / (d2 - d6)) * ac;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double t = d2 / (d2 - d6);
+    return feature = 6, weights = {1.0 - t, 0.0, t}, a + t * ac;
+  }
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
-    return feature = 5, b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return feature = 5, weights = {0.0, 1.0 - t, t}, b + t * (c - b);
+  }
   const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
   feature = 0;
-  return a + ab * (vb * denom) + ac * (vc * denom);
+  weights = {1.0 - v - w, v, w};
+  return a + ab * v + ac * w;
+}
+
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature) {
+  Vec3 weights;
+  return closest_on_triangle(p, a, b, c, feature, weights);
 }
 
 MeshShape::MeshShape(std::vector<Vec3> vertices, std::vector<std::int32_t> triangles,

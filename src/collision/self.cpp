@@ -25,17 +25,6 @@ Vec3 rest(const Model& m, std::int32_t i) {
   return {m.rest_x[i], m.rest_y[i], m.rest_z[i]};
 }
 
-// Barycentric weights of q (a point of triangle abc).
-Vec3 barycentric(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 v0 = b - a, v1 = c - a, v2 = q - a;
-  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
-               d21 = v2.dot(v1);
-  const double den = d00 * d11 - d01 * d01;
-  if (!(den > 0.0)) return {1.0, 0.0, 0.0};
-  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1.0 - v - w, v, w};
-}
-
 // Closest points of segments p1-p2 and q1-q2: parameters s, t in [0, 1] (Ericson,
 // "Real-Time Collision Detection" 5.1.9).
 void closest_segments(const Vec3& p1, const Vec3& p2, const Vec3& q1, const Vec3& q2, double& s,
@@ -328,6 +317,7 @@ bool SelfCollision::touching(const Node& a, const Node& b) const {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kEdgeNear = 0.9;
 
 // A patch whose normals all lie within 60 degrees of one axis is a height field over the plane
 // normal to it and cannot touch itself (Volino & Magnenat-Thalmann 1994, "Efficient
@@ -646,9 +636,14 @@ double SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, 
                                       const std::vector<double>& pz, double& side) {
   const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
   const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
-  int feature = 0;
-  const Vec3 q = closest_on_triangle(x, a, b, c, feature);
   const double h = settings_.self_thickness;
+  // The triangle's box grown by the thickness first.
+  if (((x.array() + h) <= a.array().min(b.array()).min(c.array())).any() ||
+      ((x.array() - h) >= a.array().max(b.array()).max(c.array())).any())
+    return -1.0;
+  int feature = 0;
+  Vec3 wts;
+  const Vec3 q = closest_on_triangle(x, a, b, c, feature, wts);
   Vec3 d = x - q;
   double dist = d.norm();
   if (dist >= h) return -1.0;
@@ -669,7 +664,6 @@ double SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, 
     n = side * normal;
     dist = d.dot(n);
   }
-  const Vec3 wts = barycentric(q, a, b, c);
   const std::int32_t idx[4] = {p, v[0], v[1], v[2]};
   const double w[4] = {1.0, -wts.x(), -wts.y(), -wts.z()};
   apply(s, idx, w, 4, n, h - dist);
@@ -682,12 +676,16 @@ double SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
   const std::int32_t i0 = edges_[2 * std::size_t(e)], i1 = edges_[2 * std::size_t(e) + 1];
   const std::int32_t j0 = edges_[2 * std::size_t(f)], j1 = edges_[2 * std::size_t(f) + 1];
   const Vec3 a = at(s, i0), b = at(s, i1), c = at(s, j0), d = at(s, j1);
+  const double h = settings_.self_thickness;
+  // Boxes first: edges whose boxes are the thickness apart along an axis are not within it.
+  if (((a.array().min(b.array()) - h) >= c.array().max(d.array())).any() ||
+      ((c.array().min(d.array()) - h) >= a.array().max(b.array())).any())
+    return -1.0;
   double u = 0.0, w = 0.0;
   closest_segments(a, b, c, d, u, w);
   if (u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0) return -1.0;  // a vertex-triangle pair's
   const Vec3 gap = (a + u * (b - a)) - (c + w * (d - c));
   double dist = gap.norm();
-  const double h = settings_.self_thickness;
   if (dist >= h) return -1.0;
   const Vec3 a0 = at(px, py, pz, i0), b0 = at(px, py, pz, i1), c0 = at(px, py, pz, j0),
              d0 = at(px, py, pz, j1);
@@ -753,48 +751,55 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
   }
   // Which candidates are within the thickness now: read-only but for each pair's own slack, so
   // on the threads; then Gauss-Seidel sweeps over those, in list order.
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nvt + nee > 1024)
-  for (std::ptrdiff_t k = 0; k < nvt + nee; ++k) {
-    std::int32_t idx[4];
-    if (k < nvt) {
+#pragma omp parallel num_threads(nvt + nee > 1024 ? threads_ : 1)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t k = 0; k < nvt; ++k) {
+      const std::int32_t p = vt_pairs_[2 * std::size_t(k)];
       const std::int32_t* v = &m.triangles[3 * std::size_t(vt_pairs_[2 * std::size_t(k) + 1])];
-      idx[0] = vt_pairs_[2 * std::size_t(k)], idx[1] = v[0], idx[2] = v[1], idx[3] = v[2];
-    } else {
+      const double moved = travel_[std::size_t(p)] + travel_[std::size_t(v[0])] +
+                           travel_[std::size_t(v[1])] + travel_[std::size_t(v[2])];
+      if (moved < slack_[std::size_t(k)]) {
+        near_[std::size_t(k)] = 0;
+        continue;
+      }
+      const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
+      // The triangle's box first: the gap to it along an axis is a lower bound on the distance.
+      double dist = std::max((a.cwiseMin(b).cwiseMin(c) - x).maxCoeff(),
+                             (x - a.cwiseMax(b).cwiseMax(c)).maxCoeff());
+      if (dist < h) {
+        int feature = 0;
+        dist = (x - closest_on_triangle(x, a, b, c, feature)).norm();
+      }
+      near_[std::size_t(k)] = dist < h;
+      slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = nvt; k < nvt + nee; ++k) {
       const std::size_t j = 2 * std::size_t(k - nvt);
       const std::int32_t* e = &edges_[2 * std::size_t(ee_pairs_[j])];
       const std::int32_t* f = &edges_[2 * std::size_t(ee_pairs_[j + 1])];
-      idx[0] = e[0], idx[1] = e[1], idx[2] = f[0], idx[3] = f[1];
-    }
-    const double moved = travel_[std::size_t(idx[0])] + travel_[std::size_t(idx[1])] +
-                         travel_[std::size_t(idx[2])] + travel_[std::size_t(idx[3])];
-    if (moved < slack_[std::size_t(k)]) {
-      near_[std::size_t(k)] = 0;
-      continue;
-    }
-    const Vec3 p0 = at(s, idx[0]), p1 = at(s, idx[1]), p2 = at(s, idx[2]), p3 = at(s, idx[3]);
-    // Boxes first (a vertex and a triangle's box, or two edges' boxes): the gap between them
-    // along an axis is a lower bound on the distance.
-    const Vec3 lo_a = k < nvt ? p0 : Vec3(p0.cwiseMin(p1)),
-               hi_a = k < nvt ? p0 : Vec3(p0.cwiseMax(p1));
-    const Vec3 lo_b = k < nvt ? Vec3(p1.cwiseMin(p2).cwiseMin(p3)) : Vec3(p2.cwiseMin(p3));
-    const Vec3 hi_b = k < nvt ? Vec3(p1.cwiseMax(p2).cwiseMax(p3)) : Vec3(p2.cwiseMax(p3));
-    double dist = std::max((lo_b - hi_a).maxCoeff(), (lo_a - hi_b).maxCoeff());
-    bool at_end = false;
-    if (dist < h) {
-      if (k < nvt) {
-        int feature = 0;
-        dist = (p0 - closest_on_triangle(p0, p1, p2, p3, feature)).norm();
-      } else {
+      const double moved = travel_[std::size_t(e[0])] + travel_[std::size_t(e[1])] +
+                           travel_[std::size_t(f[0])] + travel_[std::size_t(f[1])];
+      if (moved < slack_[std::size_t(k)]) {
+        near_[std::size_t(k)] = 0;
+        continue;
+      }
+      const Vec3 a = at(s, e[0]), b = at(s, e[1]), c = at(s, f[0]), d = at(s, f[1]);
+      double dist = std::max((c.cwiseMin(d) - a.cwiseMax(b)).maxCoeff(),
+                             (a.cwiseMin(b) - c.cwiseMax(d)).maxCoeff());
+      bool at_end = false;
+      if (dist < h) {
         double u = 0.0, w = 0.0;
-        closest_segments(p0, p1, p2, p3, u, w);
-        dist = (p0 + u * (p1 - p0) - p2 - w * (p3 - p2)).norm();
+        closest_segments(a, b, c, d, u, w);
+        dist = (a + u * (b - a) - c - w * (d - c)).norm();
         // Nearest at an end of either edge: that end vertex is as near a triangle holding the
         // other edge, a vertex-triangle pair that acts for it.
         at_end = u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0;
       }
+      near_[std::size_t(k)] = dist < kEdgeNear * h && !at_end;
+      slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
     }
-    near_[std::size_t(k)] = dist < h && !at_end;
-    slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
   }
   vt_active_.clear();
   ee_active_.clear();
