@@ -1,6 +1,8 @@
-// Self-collision: candidates from a spatial hash, kept while no vertex has moved more than half
-// the search margin since they were found (so no pair outside the list can have come within the
-// thickness); each step, Gauss-Seidel sweeps over the candidates that are within the thickness.
+// Self-collision: candidates from a walk of a tree of normal cones over the triangles, kept while
+// no vertex has moved more than half the search margin since they were found (so no pair outside
+// the list can have come within the thickness); each step, the candidates within the thickness
+// (those whose vertices have not travelled their slack are skipped), then Gauss-Seidel sweeps
+// over them. The spatial hash stays for the independent count of intersecting triangles.
 #include "collision/self.h"
 
 #include "collision/collider.h"
@@ -317,6 +319,10 @@ bool SelfCollision::touching(const Node& a, const Node& b) const {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Edge-edge pairs act once nearer than this share of the thickness. Between two layers lying on
+// each other the vertex-triangle pairs already hold the thickness, and the edges found a hair
+// inside it need no push once those have acted (in `fold`, of about 2 800 such pairs a step,
+// 90 moved).
 constexpr double kEdgeNear = 0.9;
 
 // A patch whose normals all lie within 60 degrees of one axis is a height field over the plane
