@@ -757,6 +757,7 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
   }
   // Which candidates are within the thickness now: read-only but for each pair's own slack, so
   // on the threads; then Gauss-Seidel sweeps over those, in list order.
+  const double near_edge = kEdgeNear * h;
 #pragma omp parallel num_threads(nvt + nee > 1024 ? threads_ : 1)
   {
 #pragma omp for schedule(static) nowait
@@ -795,7 +796,7 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
       double dist = std::max((c.cwiseMin(d) - a.cwiseMax(b)).maxCoeff(),
                              (a.cwiseMin(b) - c.cwiseMax(d)).maxCoeff());
       bool at_end = false;
-      if (dist < h) {
+      if (dist < near_edge) {
         double u = 0.0, w = 0.0;
         closest_segments(a, b, c, d, u, w);
         dist = (a + u * (b - a) - c - w * (d - c)).norm();
@@ -803,8 +804,8 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
         // other edge, a vertex-triangle pair that acts for it.
         at_end = u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0;
       }
-      near_[std::size_t(k)] = dist < kEdgeNear * h && !at_end;
-      slack_[std::size_t(k)] = dist < h ? -1.0 : moved + (dist - h);
+      near_[std::size_t(k)] = dist < near_edge && !at_end;
+      slack_[std::size_t(k)] = dist < near_edge ? -1.0 : moved + (dist - near_edge);
     }
   }
   vt_active_.clear();
