@@ -6,6 +6,7 @@
 #include "collision/collider.h"
 #include "collision/self.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <cmath>
 #include <cstring>
@@ -116,6 +117,34 @@ TEST(SelfCollision, KeepsTheThicknessBetweenLayers) {
     }
   EXPECT_GT(nearest, 0.5 * h);
   EXPECT_LT(nearest, 0.1);  // and the layers do touch: the fold happened
+}
+
+// The tree walk skips a flat sheet's pairs, even those within the search reach at rest; it
+// still searches where a triangle is squeezed thin in the sheet's own plane.
+TEST(SelfCollision, SkipsAFlatSheetButNotASqueezedTriangle) {
+  auto candidates = [](double size, bool squeeze) {
+    Simulation sim(load_scene(
+        "fold", {{"cloth.grid", "[20, 20]"}, {"cloth.size", fmt::format("[{0}, {0}]", size)}}));
+    const Model& m = sim.model();
+    State s = sim.state();
+    if (squeeze) {  // a middle triangle's first corner moved towards its opposite edge, 3 mm off
+      const std::int32_t* v = &m.triangles[3 * (m.triangles.size() / 6)];
+      const Vec3 a(s.x[v[0]], s.y[v[0]], s.z[v[0]]), b(s.x[v[1]], s.y[v[1]], s.z[v[1]]),
+          c(s.x[v[2]], s.y[v[2]], s.z[v[2]]);
+      const double height = (b - a).cross(c - a).norm() / (c - b).norm();
+      const Vec3 mid = 0.5 * (b + c), moved = mid + (a - mid) * (0.003 / height);
+      s.x[v[0]] = moved.x(), s.y[v[0]] = moved.y(), s.z[v[0]] = moved.z();
+    }
+    detail::SelfCollision self(m, sim.settings().collision);
+    const std::vector<double> x = s.x, y = s.y, z = s.z;
+    self.resolve(m, s, x, y, z, 1);
+    return self.candidate_pairs();
+  };
+  // 5 mm spacing: pairs 5 and 7 mm apart lie within the 8 mm reach of a 4 mm thickness.
+  EXPECT_EQ(candidates(0.095, false), 0u);
+  // 20 mm spacing: flat, nothing; squeezed, the corner against the triangle across the edge.
+  EXPECT_EQ(candidates(0.38, false), 0u);
+  EXPECT_GT(candidates(0.38, true), 0u);
 }
 
 TEST(SelfCollision, FollowsTheMeshWhenItTears) {

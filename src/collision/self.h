@@ -67,6 +67,8 @@ class SelfCollision {
   void resolve(const Model& model, State& s, const std::vector<double>& px,
                const std::vector<double>& py, const std::vector<double>& pz, int threads);
   std::size_t candidate_rebuilds() const { return rebuilds_; }
+  // Vertex-triangle and edge-edge pairs in the candidate list.
+  std::size_t candidate_pairs() const { return (vt_pairs_.size() + ee_pairs_.size()) / 2; }
   // Particles the last resolve moved, each once.
   const std::vector<std::int32_t>& touched() const { return touched_; }
 
