@@ -76,9 +76,9 @@ class SelfCollision {
   // The tree over the triangles: built from the rest shape when the topology changes, refitted
   // (boxes and normal cones) at each candidate rebuild.
   struct Node {
-    Box box;                    // of its triangles, grown by half the reach
-    Vec3 axis;                  // normal cone: every triangle normal is within `half` of axis
-    double half;                // radians; pi when unknown (a degenerate triangle)
+    Box box;      // of its triangles, grown by half the reach
+    Vec3 axis;    // normal cone: every triangle normal is within `half` of axis
+    double half;  // radians; pi when it must be searched (a degenerate or unsafe triangle)
     std::int32_t first, count;  // its triangles: tree_tris_[first, first + count)
     std::int32_t right;         // second child (the first is the next node); -1 for a leaf
     std::int32_t border_first, border_count;  // its border vertices: borders_[first, + count)
