@@ -251,11 +251,16 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
               "32 rdrag 0.6 0.45 0.76 0.45 8\n"
               "40 key t\n";
   }
+  // Under the sanitizers, leaks are not checked in this run: Mesa's GL driver, loaded and
+  // unloaded by the library at exit, now and then leaves 240 bytes that LeakSanitizer reports
+  // from an unknown module. Every other CLI test still checks drape's own leaks.
+  const std::string no_leak_check =
+      kSanitized ? "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 " : "";
   const CliResult r = run_shell(fmt::format(
-      "xvfb-run -a -s '-screen 0 1024x768x24' {} view drape --set cloth.grid=[24,24] --set "
+      "{}xvfb-run -a -s '-screen 0 1024x768x24' {} view drape --set cloth.grid=[24,24] --set "
       "simulation.substeps=30 --frames 50 --width 960 --height 600 --script {}/script.txt "
       "--screenshot {}/shot.png",
-      DRAPE_CLI, dir, dir));
+      no_leak_check, DRAPE_CLI, dir, dir));
   const std::string& out = r.output;
   ASSERT_EQ(r.code, 0) << out;
   // The grabbed particle went up with the cursor.
