@@ -384,20 +384,19 @@ void SelfCollision::refit(const Model& m, const State& s) {
   // meet itself around that crease, outside the patch.
   const std::size_t np = s.x.size();
   fan_.assign(np, Vec3::Zero());
-  squeezed_.assign(np, 0);
+  unsafe_.assign(np, 0);
   for (std::ptrdiff_t t = 0; t < nt; ++t)
     for (std::size_t k = 0; k < 3; ++k) {
       const std::size_t v = std::size_t(m.triangles[3 * std::size_t(t) + k]);
       fan_[v] += tri_normal_[std::size_t(t)];
-      squeezed_[v] |= thin_[std::size_t(t)];
+      unsafe_[v] |= thin_[std::size_t(t)];
     }
   const double cos_flat = std::cos(kFlatCone);
   for (std::ptrdiff_t t = 0; t < nt; ++t)
     for (std::size_t k = 0; k < 3; ++k) {
       const std::size_t v = std::size_t(m.triangles[3 * std::size_t(t) + k]);
       const double len = fan_[v].norm();
-      if (!(len > 0.0) || tri_normal_[std::size_t(t)].dot(fan_[v]) < cos_flat * len)
-        squeezed_[v] = 1;
+      if (!(len > 0.0) || tri_normal_[std::size_t(t)].dot(fan_[v]) < cos_flat * len) unsafe_[v] = 1;
     }
   for (std::size_t i = nodes_.size(); i-- > 0;) {
     Node& node = nodes_[i];
@@ -409,8 +408,8 @@ void SelfCollision::refit(const Model& m, const State& s) {
         const std::size_t t = std::size_t(tree_tris_[std::size_t(k)]);
         box.lo = box.lo.cwiseMin(tri_box_[t].lo), box.hi = box.hi.cwiseMax(tri_box_[t].hi);
         const std::int32_t* v = &m.triangles[3 * t];
-        degenerate |= tri_normal_[t].squaredNorm() == 0.0 || squeezed_[std::size_t(v[0])] ||
-                      squeezed_[std::size_t(v[1])] || squeezed_[std::size_t(v[2])];
+        degenerate |= tri_normal_[t].squaredNorm() == 0.0 || unsafe_[std::size_t(v[0])] ||
+                      unsafe_[std::size_t(v[1])] || unsafe_[std::size_t(v[2])];
         sum += tri_normal_[t];
       }
       node.box = box;

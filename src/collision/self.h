@@ -129,8 +129,8 @@ class SelfCollision {
   // its height from the other one.)
   static constexpr double kThin = 1.16;
   std::vector<double> thin_limit2_;
-  std::vector<std::uint8_t> thin_, squeezed_;  // per triangle and per vertex, refitted
-  std::vector<Vec3> fan_;                      // per vertex: sum of its triangles' normals
+  std::vector<std::uint8_t> thin_, unsafe_;  // per triangle: thin; per vertex: unsafe; refitted
+  std::vector<Vec3> fan_;                    // per vertex: sum of its triangles' normals
   std::vector<Node> nodes_;
   std::vector<std::int32_t> tree_tris_;
   // Per node, sorted: its vertices that also belong to triangles outside it (two nodes are
