@@ -63,6 +63,12 @@ Box triangle_box(const State& s, const std::int32_t* v, double pad) {
           a.cwiseMax(b).cwiseMax(c) + Vec3::Constant(pad)};
 }
 
+// The largest gap between boxes [lo_a, hi_a] and [lo_b, hi_b] along an axis (negative where they
+// overlap): a lower bound on the distance between what they hold.
+double box_gap(const Vec3& lo_a, const Vec3& hi_a, const Vec3& lo_b, const Vec3& hi_b) {
+  return std::max((lo_b - hi_a).maxCoeff(), (lo_a - hi_b).maxCoeff());
+}
+
 bool overlap(const Box& a, const Box& b) {
   return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
 }
@@ -527,10 +533,8 @@ void SelfCollision::vertex_candidate(const Model& m, const State& s, std::int32_
   const std::int32_t* v = &m.triangles[3 * std::size_t(t)];
   if (v[0] == p || v[1] == p || v[2] == p) return;
   const Vec3 x = at(s, p);
-  const Box& b = tri_box_[std::size_t(t)];
-  if ((x.array() < b.lo.array() - 0.5 * reach_).any() ||
-      (x.array() > b.hi.array() + 0.5 * reach_).any())
-    return;
+  const Box& b = tri_box_[std::size_t(t)];  // grown by half the reach already
+  if (box_gap(x, x, b.lo, b.hi) > 0.5 * reach_) return;
   int feature = 0;
   const Vec3 q = closest_on_triangle(x, at(s, v[0]), at(s, v[1]), at(s, v[2]), feature);
   if ((x - q).squaredNorm() >= reach_ * reach_) return;
@@ -551,9 +555,7 @@ void SelfCollision::edge_candidate(const Model& m, const State& s, std::int32_t 
   if (a == c || a == d || b == c || b == d) return;
   const Vec3 pa = at(s, a), pb = at(s, b), pc = at(s, c), pd = at(s, d);
   // Boxes first: edges further apart than the reach along an axis are not candidates.
-  if (((pa.array().min(pb.array()) - reach_) > pc.array().max(pd.array())).any() ||
-      ((pc.array().min(pd.array()) - reach_) > pa.array().max(pb.array())).any())
-    return;
+  if (box_gap(pa.cwiseMin(pb), pa.cwiseMax(pb), pc.cwiseMin(pd), pc.cwiseMax(pd)) > reach_) return;
   double u = 0.0, w = 0.0;
   closest_segments(pa, pb, pc, pd, u, w);
   if ((pa + u * (pb - pa) - pc - w * (pd - pc)).squaredNorm() >= reach_ * reach_) return;
@@ -643,9 +645,7 @@ double SelfCollision::vertex_triangle(const Model& m, State& s, std::int32_t p, 
   const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
   const double h = settings_.self_thickness;
   // The triangle's box grown by the thickness first.
-  if (((x.array() + h) <= a.array().min(b.array()).min(c.array())).any() ||
-      ((x.array() - h) >= a.array().max(b.array()).max(c.array())).any())
-    return -1.0;
+  if (box_gap(x, x, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)) >= h) return -1.0;
   int feature = 0;
   Vec3 wts;
   const Vec3 q = closest_on_triangle(x, a, b, c, feature, wts);
@@ -683,9 +683,7 @@ double SelfCollision::edge_edge(State& s, std::int32_t e, std::int32_t f,
   const Vec3 a = at(s, i0), b = at(s, i1), c = at(s, j0), d = at(s, j1);
   const double h = settings_.self_thickness;
   // Boxes first: edges whose boxes are the thickness apart along an axis are not within it.
-  if (((a.array().min(b.array()) - h) >= c.array().max(d.array())).any() ||
-      ((c.array().min(d.array()) - h) >= a.array().max(b.array())).any())
-    return -1.0;
+  if (box_gap(a.cwiseMin(b), a.cwiseMax(b), c.cwiseMin(d), c.cwiseMax(d)) >= h) return -1.0;
   double u = 0.0, w = 0.0;
   closest_segments(a, b, c, d, u, w);
   if (u <= 0.0 || u >= 1.0 || w <= 0.0 || w >= 1.0) return -1.0;  // a vertex-triangle pair's
@@ -771,8 +769,7 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
       }
       const Vec3 x = at(s, p), a = at(s, v[0]), b = at(s, v[1]), c = at(s, v[2]);
       // The triangle's box first: the gap to it along an axis is a lower bound on the distance.
-      double dist = std::max((a.cwiseMin(b).cwiseMin(c) - x).maxCoeff(),
-                             (x - a.cwiseMax(b).cwiseMax(c)).maxCoeff());
+      double dist = box_gap(x, x, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c));
       if (dist < h) {
         int feature = 0;
         dist = (x - closest_on_triangle(x, a, b, c, feature)).norm();
@@ -792,8 +789,7 @@ void SelfCollision::resolve(const Model& m, State& s, const std::vector<double>&
         continue;
       }
       const Vec3 a = at(s, e[0]), b = at(s, e[1]), c = at(s, f[0]), d = at(s, f[1]);
-      double dist = std::max((c.cwiseMin(d) - a.cwiseMax(b)).maxCoeff(),
-                             (a.cwiseMin(b) - c.cwiseMax(d)).maxCoeff());
+      double dist = box_gap(a.cwiseMin(b), a.cwiseMax(b), c.cwiseMin(d), c.cwiseMax(d));
       bool at_end = false;
       if (dist < near_edge) {
         double u = 0.0, w = 0.0;
