@@ -48,6 +48,7 @@ add_custom_command(
 
 add_library(drape
   src/io/scene.cpp
+  src/io/scene_colliders.cpp
   src/io/material_library.cpp
   src/io/toml_reader.cpp
   src/io/obj_reader.cpp
@@ -57,6 +58,7 @@ add_library(drape
   src/model/model.cpp
   src/model/hinges.cpp
   src/model/selectors.cpp
+  src/model/kinematics.cpp
   src/solvers/forces.cpp
   src/solvers/symplectic_euler.cpp
   src/solvers/explicit_euler.cpp
@@ -68,6 +70,7 @@ add_library(drape
   src/collision/box.cpp
   src/collision/capsule.cpp
   src/collision/mesh.cpp
+  src/collision/mesh_check.cpp
   src/collision/self.cpp
   src/collision/plane.cpp
   src/collision/sphere.cpp
@@ -76,14 +79,21 @@ add_library(drape
   src/tearing/split.cpp
   src/tearing/threshold.cpp
   src/sim/simulation.cpp
-  src/lab/settle.cpp
-  src/lab/cantilever.cpp
-  src/lab/cusick.cpp
+  src/sim/interaction.cpp
+  src/sim/stats.cpp
   ${DRAPE_ASSETS_CPP})
 add_library(drape::drape ALIAS drape)
 target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus
                       tinyobjloader::tinyobjloader fmt::fmt OpenMP::OpenMP_CXX)
+
+# The textile lab (include/drape/lab.h): its tests are scenes run on the library, so it sits
+# on top of it as its own target.
+add_library(drape_lab src/lab/settle.cpp src/lab/cantilever.cpp src/lab/cusick.cpp)
+add_library(drape::lab ALIAS drape_lab)
+target_include_directories(drape_lab PUBLIC ${CMAKE_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(drape_lab PUBLIC drape::drape PRIVATE fmt::fmt)
 
 # Pictures: the OpenGL renderer, shared by headless rendering (EGL) and the viewer.
 add_library(drape_render src/render/scene.cpp src/render/renderer.cpp src/render/offscreen.cpp)
@@ -95,7 +105,7 @@ target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
                apps/drape/render_commands.cpp apps/drape/viewer.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
-target_link_libraries(drape_cli PRIVATE drape::drape drape::render CLI11::CLI11 fmt::fmt
+target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt
                       PkgConfig::GLFW PkgConfig::IMGUI PkgConfig::EPOXY)
 
 if(DRAPE_BUILD_TESTS)

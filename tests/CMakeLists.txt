@@ -20,7 +20,7 @@ add_executable(drape_tests
   allocation_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(drape_tests PRIVATE drape::drape drape::render GTest::gtest fmt::fmt
+target_link_libraries(drape_tests PRIVATE drape::drape drape::lab drape::render GTest::gtest fmt::fmt
                       PkgConfig::STB)
 target_compile_definitions(drape_tests PRIVATE
   DRAPE_CLI="$<TARGET_FILE:drape_cli>"

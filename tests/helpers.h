@@ -53,14 +53,18 @@ struct Integration {
   Model model;
   State state;
   StepContext ctx;
+  Kinematics kinematics;  // none: the tests hold particles by inverse mass 0
   std::unique_ptr<Solver> solver;
 
-  Integration(Model m, const std::string& solver_name, double dt, Vec3 gravity)
-      : model(std::move(m)), state(State::from_model(model)), solver(make_solver(solver_name)) {
+  Integration(Model m, const std::string& solver_name, double dt, Vec3 gravity,
+              const SolverOptions& options = {})
+      : model(std::move(m)),
+        state(State::from_model(model)),
+        solver(make_solver(solver_name, options)) {
     ctx.allocate(model);
     ctx.dt = dt;
     ctx.gravity = gravity;
-    solver->prepare(model, ctx);
+    solver->prepare(model, kinematics, ctx);
   }
   void step() { solver->advance(model, state, ctx); }
 };

@@ -69,7 +69,7 @@ TEST(Interaction, UnpinnedSheetFallsFreelyAndAPinHoldsMidAir) {
   const double y0 = position(sim, 7).y();  // top row, middle
   for (std::int32_t p = 0; p < 15; ++p) sim.set_pinned(p, false);
   EXPECT_FALSE(sim.is_pinned(7));
-  EXPECT_TRUE(sim.model().pinned.empty());
+  EXPECT_TRUE(sim.kinematics().pinned.empty());
   for (int f = 0; f < 12; ++f) sim.advance_frame();  // 0.2 s
   // Free fall against linear drag: y'' = -g - b y', b = drag / density = 5 /s, from rest.
   const double b = 1.0 / 0.2, t = 0.2;
@@ -82,9 +82,45 @@ TEST(Interaction, UnpinnedSheetFallsFreelyAndAPinHoldsMidAir) {
   EXPECT_THROW(sim.set_pinned(10000, true), Error);
 }
 
+// A pin added at run time is a pin as the scene writes it: the model is re-baked for it (the
+// bending elements half inside the clamp stiffened) and so is the solver (XPBD's tethers), so
+// the run matches the scene's to rounding. Two rows are held, so the column angle springs that
+// start in the clamp are stiffened.
+TEST(Interaction, APinAddedAtRunTimeActsAsAPinFromTheScene) {
+  for (const std::string solver : {"symplectic-euler", "xpbd"}) {
+    Settings scene = hanging_sheet(solver);
+    scene.pins[0].select = {"row:0", "row:1"};
+    scene.simulation.tethers = solver == "xpbd";
+    Settings bare = scene;
+    bare.pins.clear();
+    Simulation from_scene(scene), edited(bare);
+    const std::vector<std::int32_t> held = from_scene.kinematics().pinned;
+    ASSERT_EQ(held.size(), 30u);
+    for (std::int32_t p : held) edited.set_pinned(p, true);
+    EXPECT_EQ(edited.kinematics().pinned, held);
+    const Model &a = from_scene.model(), &b = edited.model();
+    const Model free = build_model(bare);
+    int stiffened = 0;
+    for (std::size_t k = 0; k < a.angles.size(); ++k) {
+      EXPECT_NEAR(b.angles.stiffness[k], a.angles.stiffness[k], 1e-12 * a.angles.stiffness[k]);
+      stiffened += a.angles.stiffness[k] != free.angles.stiffness[k];
+    }
+    EXPECT_EQ(stiffened, 15) << "the column springs from row 0 to row 2";
+    for (std::size_t k = 0; k < a.hinges.size(); ++k)
+      EXPECT_NEAR(b.hinges.stiffness[k], a.hinges.stiffness[k], 1e-12 * a.hinges.stiffness[k]);
+    for (int f = 0; f < 20; ++f) from_scene.advance_frame(), edited.advance_frame();
+    double gap = 0.0;
+    for (std::size_t i = 0; i < a.particle_count; ++i)
+      gap = std::max(
+          gap, (position(edited, std::int32_t(i)) - position(from_scene, std::int32_t(i))).norm());
+    EXPECT_LT(gap, 1e-9) << solver;
+    EXPECT_GT(from_scene.state().y[a.particle_count - 1], 0.0) << solver << ": it hangs";
+  }
+}
+
 TEST(Interaction, MoveCarriesTheSelectionExactly) {
   Simulation sim(hanging_sheet("implicit-euler"));
-  const std::vector<std::int32_t> top = sim.model().pinned;
+  const std::vector<std::int32_t> top = sim.kinematics().pinned;
   const Vec3 start = position(sim, top[3]);
   sim.move(top, Vec3(0.5, 0.0, 0.0), 0.2);
   for (int f = 0; f < 30; ++f) sim.advance_frame();  // 0.5 s: moved for 0.2 s, then held

@@ -162,11 +162,12 @@ TEST(Grid, DiskAndPolygonShapesKeepTheirCells) {
       "outline = [[-0.5, -0.5], [0.52, -0.5], [-0.5, 0.52]]\n[[pin]]\nselect = "
       "\"corner:top-left\"\n",
       "t.toml", "t", "");
-  const Model t = build_model(tri);
+  Kinematics k;
+  const Model t = build_model(tri, &k);
   EXPECT_EQ(t.triangles.size() / 6, 210u);  // 20 * 21 / 2 cells on or below the diagonal
-  ASSERT_EQ(t.pinned.size(), 1u);
-  EXPECT_NEAR(t.rest_x[std::size_t(t.pinned[0])], -0.5, 1e-12);
-  EXPECT_NEAR(t.rest_z[std::size_t(t.pinned[0])], -0.5, 1e-12);
+  ASSERT_EQ(k.pinned.size(), 1u);
+  EXPECT_NEAR(t.rest_x[std::size_t(k.pinned[0])], -0.5, 1e-12);
+  EXPECT_NEAR(t.rest_z[std::size_t(k.pinned[0])], -0.5, 1e-12);
   // The top-right corner is off the triangle: a clear error, not an empty pin.
   try {
     (void)build_model(

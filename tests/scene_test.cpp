@@ -183,7 +183,9 @@ TEST(SceneFiles, SelectAllOnAMeshClothIsCheap) {
   const Settings s =
       load_scene_text("[cloth]\nmesh = \"meshes/sphere.obj\"\n[[pin]]\nselect = \"all\"\n",
                       "m.toml", "m", DRAPE_SOURCE_DIR "/scenes");
-  EXPECT_EQ(build_model(s).pinned.size(), 482u);
+  Kinematics k;
+  (void)build_model(s, &k);
+  EXPECT_EQ(k.pinned.size(), 482u);
 }
 
 // A bare built-in name is the built-in scene, even beside a file of that name (the drape

@@ -78,7 +78,7 @@ TEST(Pins, StayExactlyPut) {
     if (solver != "implicit-euler" && solver != "xpbd")
       sets.push_back({"simulation.substeps", "23"});
     Simulation sim(load_scene("hanging", with_solver(solver, sets)));
-    const std::vector<std::int32_t> pinned = sim.model().pinned;
+    const std::vector<std::int32_t> pinned = sim.kinematics().pinned;
     ASSERT_EQ(pinned.size(), 2u);
     run_frames(sim, 30);
     for (std::int32_t p : pinned) {
@@ -97,7 +97,7 @@ TEST(Motion, ScriptedCornerMovesExactlyAsAsked) {
     Settings s = load_scene("corner", with_solver(solver, sets));
     Simulation sim(s);
     const MotionSettings& motion = s.motions[0];
-    const std::int32_t p = sim.model().motions[0].particles[0];
+    const std::int32_t p = sim.kinematics().motions[0].particles[0];
     const Vec3 start(sim.model().rest_x[p], sim.model().rest_y[p], sim.model().rest_z[p]);
     const auto at = [&] { return Vec3(sim.state().x[p], sim.state().y[p], sim.state().z[p]); };
     // Before the motion starts the (pinned) corner has not moved at all.

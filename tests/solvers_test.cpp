@@ -15,8 +15,9 @@ TEST(ImplicitEuler, UndampedOscillatorDecaysByTheClosedFormFactor) {
   const double m = 0.1, k = 10.0, h = 0.01, amplitude = 0.01;  // w h = 0.1
   Model model = particles_model({Vec3(0, 0, 0), Vec3(1.0 + amplitude, 0, 0)}, m);
   add_test_spring(model, 0, 1, 1.0, k);
-  Integration it(std::move(model), "implicit-euler", h, Vec3::Zero());
-  it.ctx.cg_tolerance = 1e-14;
+  SolverOptions options;
+  options.cg_tolerance = 1e-14;
+  Integration it(std::move(model), "implicit-euler", h, Vec3::Zero(), options);
   it.state.inv_mass[0] = 0.0;
   auto energy = [&] {
     const double x = it.state.x[1] - 1.0;
@@ -122,8 +123,9 @@ TEST(Xpbd, ZeroComplianceChainIsInextensible) {
   Model model = particles_model(points, kLinkMass);
   for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, INFINITY, 2.0);
   const double h = SimulationSettings().dt();
-  Integration it(std::move(model), "xpbd", h, Vec3(0, -kG, 0));
-  it.ctx.iterations = 4;
+  SolverOptions options;
+  options.iterations = 4;
+  Integration it(std::move(model), "xpbd", h, Vec3(0, -kG, 0), options);
   it.state.inv_mass[0] = 0.0;
   for (int i = 0; i < 4800 * 3; ++i) it.step();
   EXPECT_LT(-it.state.y[kLinks] - kLinkRest * kLinks, 1e-3);

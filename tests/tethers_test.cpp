@@ -40,7 +40,7 @@ TEST(Tethers, KeepEveryParticleWithinItsRestDistanceOfEachPin) {
   const Model& m = with.model();
   const State& s = with.state();
   double excess = 0.0;  // m, beyond the rest distance to a pin
-  for (std::int32_t p : m.pinned)
+  for (std::int32_t p : with.kinematics().pinned)
     for (std::size_t i = 0; i < m.particle_count; ++i) {
       const auto q = std::size_t(p);
       const double rest = std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q],
@@ -66,7 +66,7 @@ TEST(Tethers, LetGoWhenThePinsDo) {
     return sum / double(sim.state().y.size());
   };
   const double before = mean_y();
-  for (std::int32_t p : std::vector<std::int32_t>(sim.model().pinned)) sim.set_pinned(p, false);
+  for (std::int32_t p : std::vector<std::int32_t>(sim.kinematics().pinned)) sim.set_pinned(p, false);
   for (int f = 0; f < 30; ++f) sim.advance_frame();
   // Released, the sheet falls: half a second of free fall is 1.23 m, less what the air (drag
   // 0.3) and the swing take; held back by tethers it would not drop at all.

@@ -242,7 +242,7 @@ int info(const std::string& scene, const std::vector<std::string>& sets) {
   fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps)\n", s.simulation.solver,
              sim.dt(), s.simulation.fps, s.simulation.substeps);
   fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
-  fmt::print("pinned:      {} particles\n", m.pinned.size());
+  fmt::print("pinned:      {} particles\n", sim.kinematics().pinned.size());
   auto vec = [](const Vec3& v) {
     return fmt::format("({:.4g}, {:.4g}, {:.4g})", v.x(), v.y(), v.z());
   };

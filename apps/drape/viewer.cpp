@@ -652,7 +652,7 @@ class Viewer {
   std::vector<std::int32_t> selected() const {
     static const char* corners[] = {"corner:top-left", "corner:top-right", "corner:bottom-left",
                                     "corner:bottom-right"};
-    if (selection_ == 0) return sim_->model().pinned;
+    if (selection_ == 0) return sim_->kinematics().pinned;
     if (selection_ == 5)
       return last_grabbed_ >= 0 ? std::vector<std::int32_t>{last_grabbed_}
                                 : std::vector<std::int32_t>{};

@@ -1,10 +1,16 @@
-// The model: the baked, immutable topology and rest state of a cloth. Built once from Settings;
-// the state (state.h) holds what changes. Springs are one array per field (structure of arrays).
+// The model: a cloth's topology and rest state (particles, masses, springs, bending elements),
+// baked from Settings, as structure of arrays. The state (state.h) holds what a step changes;
+// the kinematics (kinematics.h) what holds or drives particles. During a run the model is
+// re-baked, never rebuilt, in two cases: a tear splits the mesh (tearing/split.h adds particles
+// and moves elements to their side), and the held particles change (rebake_clamps below).
+// Simulation::rebake is the one entry point that follows either with the solvers' tables.
 #pragma once
 
+#include <drape/kinematics.h>
 #include <drape/settings.h>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace drape {
@@ -53,20 +59,17 @@ struct Model {
   int grid_nu = 0, grid_nv = 0;          // grid size, 0 for a mesh cloth
   std::vector<std::int32_t> grid_index;  // shaped grid: each particle's j * nu + i (else empty)
   double total_mass = 0.0;               // kg
-  std::vector<std::int32_t> pinned;      // particles held fixed, sorted, unique
-
-  struct Motion {
-    std::vector<std::int32_t> particles;
-    Vec3 velocity;                         // m/s
-    double start, end;                     // s
-    Vec3 angular_velocity = Vec3::Zero();  // rad/s, about `pivot` (+ velocity * (t - start))
-    Vec3 pivot = Vec3::Zero();             // m
-  };
-  std::vector<Motion> motions;
 };
 
-// Builds the model; throws Error(kInput) for a bad selector or mesh.
-Model build_model(const Settings& settings);
+// Builds the model, its bending re-baked for the scene's pins (rebake_clamps), and writes the
+// scene's pins and motions to `kinematics` when given; throws Error(kInput) for a bad selector
+// or mesh.
+Model build_model(const Settings& settings, Kinematics* kinematics = nullptr);
+
+// Re-bakes the bending stiffness where the held particles change from `was` to `now` (both
+// sorted): an element half inside a clamp bends over its free half only (see model.cpp).
+void rebake_clamps(Model& model, std::span<const std::int32_t> was,
+                   std::span<const std::int32_t> now);
 
 // Resolves one selector ("corner:top-left", "row:0", "col:3", "index:17", "all") to particles.
 std::vector<std::int32_t> select_particles(const Model& model, const std::string& selector,

@@ -1,6 +1,7 @@
 // The simulation: settings -> model -> state, and the step that advances the state.
 #pragma once
 
+#include <drape/kinematics.h>
 #include <drape/model.h>
 #include <drape/settings.h>
 #include <drape/state.h>
@@ -39,9 +40,6 @@ struct TearEvent {
   double force = 0.0;                     // N, load times the edge's rest length
   std::int32_t piece_a = 0, piece_b = 0;  // the piece each side is in after the split
 };
-
-// The names `simulation.solver` accepts, in the order `drape info` lists them.
-std::vector<std::string> solver_names();
 
 // The substeps that keep a grid scene's explicit stability margin when its grid becomes
 // n x n: with stiffness per width, k stays and m shrinks with the spacing squared, so the
@@ -87,8 +85,9 @@ class Simulation {
   static constexpr double kGrabSpeed = 5.0;  // m/s
   void grab(std::int32_t particle, const Vec3& target);
   void release();
-  std::int32_t grabbed() const { return grabbed_; }
-  // Holds a particle where it is, or frees it.
+  std::int32_t grabbed() const { return kinematics_.grabbed; }
+  // Holds a particle where it is, or frees it; the model and the solver are re-baked for it,
+  // so that it acts as a pin from the scene does (clamped bending, XPBD's tethers).
   void set_pinned(std::int32_t particle, bool pinned);
   bool is_pinned(std::int32_t particle) const;
   // Moves the particles at `velocity` (m/s) for `duration` seconds from now, as a scripted
@@ -109,20 +108,34 @@ class Simulation {
 
   const Settings& settings() const { return settings_; }
   const Model& model() const { return model_; }
+  const Kinematics& kinematics() const { return kinematics_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
   int frame() const { return frame_; }
-  double dt() const { return settings_.simulation.dt(); }
+  double dt() const;  // s, the run's time step (1 / (fps * substeps))
 
  private:
+  // The stages of a step, in order (step() is their table of contents).
+  void stage_scripted_cuts(double t0, double dt);
   void stage_kinematics(double t0, double dt);
+  void stage_grab(double dt);
+  void stage_solve(double t0, double dt);
   void stage_collide();
+  void stage_clock(double dt);
   void stage_tear();
+
+  void init_velocities();
+  void init_tearing();
   void check_blow_up() const;
   FrameStats compute_stats(bool intersections) const;
   void apply_cuts(const std::vector<std::int32_t>& slots, const std::vector<double>& loads);
+  // The one re-bake entry point, after a tear or a cut split the mesh (`topology`) or the held
+  // particles changed from `held_before`: the model's clamped bending, the step context's
+  // tables, the solver's (colours, tethers) and, for a new topology, self-collision's.
+  void rebake(const std::vector<std::int32_t>& held_before, bool topology);
 
   Settings settings_;
+  Kinematics kinematics_;  // pins, motions and the grab: run-time, filled by build_model
   Model model_;
   State state_;
   std::unique_ptr<Solver> solver_;
@@ -130,8 +143,8 @@ class Simulation {
   std::unique_ptr<detail::ColliderSet> colliders_;
   std::unique_ptr<detail::SelfCollision> self_;      // cloth against itself ([collision] self)
   std::vector<double> start_x_, start_y_, start_z_;  // positions at the start of the step
-  std::vector<std::uint8_t> driven_;                 // per particle: moved by a motion this step
-  std::unique_ptr<detail::Splitter> splitter_;       // mesh cutting (progressive tearing, cuts)
+  std::vector<std::uint8_t> driven_;  // per particle, scratch: moved by a motion this step
+  std::unique_ptr<detail::Splitter> splitter_;  // mesh cutting (progressive tearing, cuts)
   std::unique_ptr<detail::ProgressiveTearing> progressive_;
   std::vector<TearEvent> tears_;
   std::size_t next_cut_ = 0;  // scripted cuts done (settings_.cuts sorted by time)
@@ -141,8 +154,6 @@ class Simulation {
   double last_frame_ms_ = 0.0;
   int frame_ = 0;
   std::int64_t steps_ = 0;  // steps taken; time = steps * dt
-  std::int32_t grabbed_ = -1;
-  Vec3 grab_target_ = Vec3::Zero();
 };
 
 }  // namespace drape

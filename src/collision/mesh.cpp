@@ -10,6 +10,7 @@
 #include <drape/error.h>
 
 #include "collision/collider.h"
+#include "collision/mesh_check.h"
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -60,10 +61,8 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 MeshShape::MeshShape(std::vector<Vec3> vertices, std::vector<std::int32_t> triangles,
                      const std::string& who)
     : vertices_(std::move(vertices)), triangles_(std::move(triangles)) {
+  check_closed_mesh(vertices_, triangles_, who);
   const std::size_t nt = triangles_.size() / 3;
-  if (nt < 4)
-    throw Error(ErrorKind::kInput,
-                fmt::format("{}: a collider mesh needs at least 4 triangles (has {})", who, nt));
   face_normal_.resize(nt);
   vertex_normal_.assign(vertices_.size(), Vec3::Zero());
   edge_normal_.assign(3 * nt, Vec3::Zero());
@@ -71,9 +70,6 @@ MeshShape::MeshShape(std::vector<Vec3> vertices, std::vector<std::int32_t> trian
   for (std::size_t t = 0; t < nt; ++t) {
     const std::int32_t* v = &triangles_[3 * t];
     const Vec3 n = (vertices_[v[1]] - vertices_[v[0]]).cross(vertices_[v[2]] - vertices_[v[0]]);
-    if (!(n.norm() > 0.0))
-      throw Error(ErrorKind::kInput,
-                  fmt::format("{}: triangle {} is degenerate (zero area)", who, t + 1));
     face_normal_[t] = n.normalized();
     for (int k = 0; k < 3; ++k) {
       const std::int32_t i = v[k], j = v[(k + 1) % 3], l = v[(k + 2) % 3];
@@ -84,12 +80,6 @@ MeshShape::MeshShape(std::vector<Vec3> vertices, std::vector<std::int32_t> trian
     }
   }
   for (const auto& [edge, sides] : edges) {
-    if (sides.size() != 2)
-      throw Error(ErrorKind::kInput,
-                  fmt::format("{}: the mesh is not closed: edge {}-{} has {} triangle{} (a "
-                              "collider mesh must be watertight, every edge in two triangles)",
-                              who, edge.first + 1, edge.second + 1, sides.size(),
-                              sides.size() == 1 ? "" : "s"));
     const Vec3 n = face_normal_[sides[0] / 3] + face_normal_[sides[1] / 3];
     for (std::int32_t s : sides) edge_normal_[std::size_t(s)] = n;
   }

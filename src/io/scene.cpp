@@ -1,13 +1,10 @@
 // Scene files: TOML text -> Settings, validated once. Every key is documented in docs/scenes.md.
 #include <drape/error.h>
 #include <drape/scene.h>
-#include <drape/simulation.h>
 
-#include "collision/collider.h"
-#include "collision/sphere_fit.h"
 #include "io/assets.h"
 #include "io/material_library.h"
-#include "io/obj_reader.h"
+#include "io/scene_sections.h"
 #include "io/toml_reader.h"
 #include "model/selectors.h"
 
@@ -22,22 +19,7 @@ namespace drape {
 using detail::Range;
 using detail::TableReader;
 
-namespace {
-
-const std::vector<std::string> kSections = {"description", "simulation", "cloth",  "material",
-                                            "collider",    "collision",  "pin",    "motion",
-                                            "tearing",     "cut",        "output", "render"};
-
-const toml::table& section_table(const toml::table& root, const std::string& key,
-                                 const std::string& source) {
-  static const toml::table empty;
-  const toml::node* n = root.get(key);
-  if (!n) return empty;
-  if (!n->is_table())
-    throw Error(ErrorKind::kInput,
-                fmt::format("{}: [{}] must be a table", detail::where(*n, source), key));
-  return *n->as_table();
-}
+namespace detail {
 
 // [[name]] arrays of tables; a single [name] table is accepted as an array of one.
 std::vector<const toml::table*> table_array(const toml::table& root, const std::string& key,
@@ -58,6 +40,38 @@ std::vector<const toml::table*> table_array(const toml::table& root, const std::
     throw Error(ErrorKind::kInput, fmt::format("{}: {} must be written as [[{}]] tables",
                                                detail::where(*n, source), key, key));
   return out;
+}
+
+void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
+                          const Settings& s) {
+  try {
+    (void)read_asset(s.base_dir, path, s.source);
+  } catch (const Error& e) {
+    r.fail(key, e.what());
+  }
+}
+
+}  // namespace detail
+
+using detail::check_readable_asset;
+using detail::read_collider;
+using detail::table_array;
+
+namespace {
+
+const std::vector<std::string> kSections = {"description", "simulation", "cloth",  "material",
+                                            "collider",    "collision",  "pin",    "motion",
+                                            "tearing",     "cut",        "output", "render"};
+
+const toml::table& section_table(const toml::table& root, const std::string& key,
+                                 const std::string& source) {
+  static const toml::table empty;
+  const toml::node* n = root.get(key);
+  if (!n) return empty;
+  if (!n->is_table())
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: [{}] must be a table", detail::where(*n, source), key));
+  return *n->as_table();
 }
 
 void read_simulation(const toml::table& t, const std::string& source, SimulationSettings& s) {
@@ -124,15 +138,6 @@ void read_material_fields(detail::TableReader& r, MaterialSettings& m) {
 
 namespace {
 
-void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
-                          const Settings& s) {
-  try {
-    (void)read_asset(s.base_dir, path, s.source);
-  } catch (const Error& e) {
-    r.fail(key, e.what());
-  }
-}
-
 void read_cloth(const toml::table& t, Settings& s) {
   ClothSettings& c = s.cloth;
   TableReader r(t, "cloth", s.source);
@@ -174,120 +179,6 @@ void read_material(const toml::table& t, const std::string& source, MaterialSett
   TableReader r(t, "material", source);
   read_material_fields(r, m);
   r.finish();
-}
-
-void read_collider_motion(TableReader& r, const toml::table& t, const std::string& section,
-                          const std::string& source, ColliderMotion& m) {
-  r.read("velocity", m.velocity);
-  r.read("angular_velocity", m.angular_velocity);
-  if (r.has("pivot")) {
-    Vec3 pivot = Vec3::Zero();
-    r.read("pivot", pivot);
-    m.pivot = pivot;
-  }
-  r.read("start", m.start, Range::non_negative());
-  if (r.has("end")) r.read("end", m.end, Range::non_negative());
-  if (m.end <= m.start) r.fail("end", fmt::format("must be after start ({} s)", m.start));
-  if (!r.has("keyframe")) return;
-  if (r.has("velocity") || r.has("angular_velocity"))
-    r.fail("keyframe", "give either keyframes or velocity/angular_velocity, not both");
-  const auto keys = table_array(t, "keyframe", source);
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    TableReader kr(*keys[k], fmt::format("{}.keyframe[{}]", section, k), source);
-    ColliderKeyframe key;
-    if (!kr.has("time")) kr.fail("time", "missing; a keyframe has time (s), offset and rotation");
-    kr.read("time", key.time, Range::non_negative());
-    kr.read("offset", key.offset);
-    kr.read("rotation", key.rotation);
-    if (!m.keyframes.empty() && key.time <= m.keyframes.back().time)
-      kr.fail("time",
-              fmt::format("must be after the previous keyframe's ({} s)", m.keyframes.back().time));
-    kr.finish();
-    m.keyframes.push_back(key);
-  }
-}
-
-ColliderSettings read_collider(const toml::table& t, const std::string& section,
-                               const Settings& s) {
-  ColliderSettings c;
-  TableReader r(t, section, s.source);
-  std::string type;
-  r.read("type", type, {"plane", "sphere", "capsule", "box", "mesh"});
-  if (type.empty())
-    r.fail("type",
-           "missing; give type = \"plane\", \"sphere\", \"capsule\", \"box\" or "
-           "\"mesh\"");
-  // The cloth's friction, unless the collider sets its own; static defaults to kinetic.
-  c.friction = s.material.friction;
-  r.read("friction", c.friction, Range::non_negative());
-  c.static_friction = c.friction;
-  r.read("static_friction", c.static_friction, Range::non_negative());
-  if (c.static_friction < c.friction)
-    r.fail("static_friction",
-           fmt::format("must be at least the (kinetic) friction {}: it takes more force to "
-                       "start sliding than to keep sliding",
-                       c.friction));
-  r.read("restitution", c.restitution, Range::closed(0.0, 1.0));
-  r.read("thickness", c.thickness, Range::non_negative());
-  if (type == "plane") {
-    c.type = ColliderType::kPlane;
-    r.read("point", c.point);
-    r.read("normal", c.normal, true);
-    c.normal.normalize();
-  } else if (type == "capsule") {
-    c.type = ColliderType::kCapsule;
-    for (const char* key : {"from", "to", "radius"})
-      if (!r.has(key)) r.fail(key, "missing; a capsule has from, to (m) and radius (m)");
-    r.read("from", c.from);
-    r.read("to", c.to);
-    r.read("radius", c.radius, Range::positive());
-  } else if (type == "box") {
-    c.type = ColliderType::kBox;
-    if (!r.has("size")) r.fail("size", "missing; a box has center, size (m) and rotation (deg)");
-    r.read("center", c.center);
-    r.read("size", c.size);
-    if (c.size.minCoeff() <= 0.0) r.fail("size", "every extent must be > 0");
-    r.read("rotation", c.rotation);
-  } else if (type == "mesh") {
-    c.type = ColliderType::kMesh;
-    r.read("mesh", c.mesh);
-    if (c.mesh.empty()) r.fail("mesh", "missing; give the OBJ file of a closed triangle mesh");
-    r.read("scale", c.scale, Range::positive());
-    r.read("center", c.center);
-    r.read("rotation", c.rotation);
-    check_readable_asset(r, "mesh", c.mesh, s);
-    try {
-      (void)detail::Collider(c, s.base_dir, s.source);  // parses and checks the mesh
-    } catch (const Error& e) {
-      r.fail("mesh", e.what());
-    }
-  } else {
-    c.type = ColliderType::kSphere;
-    r.read("center", c.center);
-    r.read("radius", c.radius, Range::positive());
-    r.read("mesh", c.mesh);
-    if (!c.mesh.empty()) {
-      if (r.has("center") || r.has("radius"))
-        r.fail("mesh", "give either `mesh` or `center` and `radius`, not both");
-      check_readable_asset(r, "mesh", c.mesh, s);
-      const std::string who = c.mesh;
-      const detail::TriangleMesh mesh =
-          detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), who);
-      detail::SphereFit fit;
-      if (!detail::fit_sphere(mesh.positions, fit))
-        r.fail("mesh",
-               fmt::format("'{}' does not define a sphere (too few or coplanar vertices)", who));
-      if (fit.rms_error > 0.05 * fit.radius)
-        r.fail("mesh",
-               fmt::format("'{}' is not close to a sphere (RMS error {:.3g} m for radius {:.3g} m)",
-                           who, fit.rms_error, fit.radius));
-      c.center = fit.center;
-      c.radius = fit.radius;
-    }
-  }
-  read_collider_motion(r, t, section, s.source, c.motion);
-  r.finish();
-  return c;
 }
 
 void read_collision(const toml::table& t, const std::string& source, CollisionSettings& c) {

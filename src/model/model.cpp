@@ -468,37 +468,36 @@ void build_mesh(const Settings& s, Model& m) {
 // spring) or over the free triangle's share (hinge), so its stiffness doubles, or scales by
 // (A1 + A2) / A_free. Without this, a clamped strip's deflection is a left Riemann sum of the
 // beam integral and sags too much by 2h/L (5% at 40 segments); with it, the trapezoidal rule,
-// O(h^2).
-void stiffen_clamped_bending(Model& m) {
-  std::vector<std::uint8_t> held(m.particle_count, 0);
-  for (std::int32_t p : m.pinned) held[std::size_t(p)] = 1;
-  for (std::size_t k = 0; k < m.angles.size(); ++k) {
-    const bool first = held[m.angles.a[k]] && held[m.angles.b[k]];
-    const bool second = held[m.angles.b[k]] && held[m.angles.c[k]];
-    if (first != second) m.angles.stiffness[k] *= 2.0;
-  }
-  auto pos = [&m](std::int32_t k) { return Vec3(m.rest_x[k], m.rest_y[k], m.rest_z[k]); };
-  for (std::size_t k = 0; k < m.hinges.size(); ++k) {
-    const Hinges& h = m.hinges;
-    const bool edge = held[h.a[k]] && held[h.b[k]];
-    const bool first = edge && held[h.c[k]], second = edge && held[h.d[k]];
-    if (first == second) continue;
-    const double a1 = (pos(h.c[k]) - pos(h.a[k])).cross(pos(h.c[k]) - pos(h.b[k])).norm();
-    const double a2 = (pos(h.d[k]) - pos(h.b[k])).cross(pos(h.d[k]) - pos(h.a[k])).norm();
-    m.hinges.stiffness[k] *= (a1 + a2) / (first ? a2 : a1);
-  }
+// O(h^2). The factor of angle spring k for the held particles `held` (1 when not clamped):
+double angle_clamp(const Model& m, const std::vector<std::uint8_t>& held, std::size_t k) {
+  const bool first = held[m.angles.a[k]] && held[m.angles.b[k]];
+  const bool second = held[m.angles.b[k]] && held[m.angles.c[k]];
+  return first != second ? 2.0 : 1.0;
 }
 
-std::vector<std::int32_t> select_all(const Model& m, const std::vector<std::string>& selectors,
-                                     const std::string& where) {
-  std::vector<std::int32_t> out;
-  for (const std::string& sel : selectors) {
-    const auto part = select_particles(m, sel, where);
-    out.insert(out.end(), part.begin(), part.end());
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+// The same for hinge k.
+double hinge_clamp(const Model& m, const std::vector<std::uint8_t>& held, std::size_t k) {
+  const Hinges& h = m.hinges;
+  const bool edge = held[h.a[k]] && held[h.b[k]];
+  const bool first = edge && held[h.c[k]], second = edge && held[h.d[k]];
+  if (first == second) return 1.0;
+  auto pos = [&m](std::int32_t i) { return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]); };
+  const double a1 = (pos(h.c[k]) - pos(h.a[k])).cross(pos(h.c[k]) - pos(h.b[k])).norm();
+  const double a2 = (pos(h.d[k]) - pos(h.b[k])).cross(pos(h.d[k]) - pos(h.a[k])).norm();
+  return (a1 + a2) / (first ? a2 : a1);
+}
+
+std::vector<std::uint8_t> held_flags(std::size_t n, std::span<const std::int32_t> held) {
+  std::vector<std::uint8_t> flags(n, 0);
+  for (std::int32_t p : held) flags[std::size_t(p)] = 1;
+  return flags;
+}
+
+// stiffness / f_was * f_now, written so that a first bake (f_was = 1) is one product.
+void rescale(double& stiffness, double f_was, double f_now) {
+  if (f_was == f_now) return;
+  if (f_was != 1.0) stiffness /= f_was;
+  if (f_now != 1.0) stiffness *= f_now;
 }
 
 }  // namespace
@@ -536,7 +535,16 @@ std::vector<std::int32_t> select_particles(const Model& model, const std::string
   return std::move(s.particles);
 }
 
-Model build_model(const Settings& s) {
+void rebake_clamps(Model& m, std::span<const std::int32_t> was, std::span<const std::int32_t> now) {
+  const std::vector<std::uint8_t> held_was = held_flags(m.particle_count, was);
+  const std::vector<std::uint8_t> held_now = held_flags(m.particle_count, now);
+  for (std::size_t k = 0; k < m.angles.size(); ++k)
+    rescale(m.angles.stiffness[k], angle_clamp(m, held_was, k), angle_clamp(m, held_now, k));
+  for (std::size_t k = 0; k < m.hinges.size(); ++k)
+    rescale(m.hinges.stiffness[k], hinge_clamp(m, held_was, k), hinge_clamp(m, held_now, k));
+}
+
+Model build_model(const Settings& s, Kinematics* kinematics) {
   Model m;
   if (s.cloth.is_grid())
     build_grid(s, m);
@@ -547,19 +555,9 @@ Model build_model(const Settings& s) {
     m.mass[i] = s.material.density * m.area[i];
     m.total_mass += m.mass[i];
   }
-  for (std::size_t i = 0; i < s.pins.size(); ++i) {
-    const auto p = select_all(m, s.pins[i].select, fmt::format("{}: pin[{}].select", s.source, i));
-    m.pinned.insert(m.pinned.end(), p.begin(), p.end());
-  }
-  std::sort(m.pinned.begin(), m.pinned.end());
-  m.pinned.erase(std::unique(m.pinned.begin(), m.pinned.end()), m.pinned.end());
-  stiffen_clamped_bending(m);
-  for (std::size_t i = 0; i < s.motions.size(); ++i) {
-    const MotionSettings& ms = s.motions[i];
-    m.motions.push_back(
-        {select_all(m, ms.select, fmt::format("{}: motion[{}].select", s.source, i)),
-         ms.speed * ms.direction, ms.start, ms.end, ms.angular_velocity, ms.pivot});
-  }
+  Kinematics scene = build_kinematics(s, m);
+  rebake_clamps(m, {}, scene.pinned);
+  if (kinematics) *kinematics = std::move(scene);
   return m;
 }
 

@@ -265,7 +265,7 @@ void set_cloth(RenderScene& scene, const Simulation& sim, const DrawOptions& opt
     }
   scene.points.clear();
   if (options.pinned)
-    for (std::int32_t p : model.pinned) push(scene.points, Vec3(s.x[p], s.y[p], s.z[p]));
+    for (std::int32_t p : sim.kinematics().pinned) push(scene.points, Vec3(s.x[p], s.y[p], s.z[p]));
   update_bounds(scene);
 }
 

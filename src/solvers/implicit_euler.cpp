@@ -52,7 +52,7 @@ double dot(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::vector<d
 
 }  // namespace
 
-void ImplicitEuler::prepare(const Model& model, StepContext&) {
+void ImplicitEuler::prepare(const Model& model, const Kinematics&, StepContext&) {
   const std::size_t n = model.particle_count, e = model.springs.size();
   for (auto* v : {&hxx_, &hxy_, &hxz_, &hyy_, &hyz_, &hzz_}) v->assign(e, 0.0);
   spring_out_.assign(e, Vec3::Zero());
@@ -310,12 +310,12 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   for (std::size_t i = 0; i < n; ++i) c_[i] = precond_[i].cwiseProduct(r_[i]);
   filter(c_);
   double delta = dot(r_, c_, partial_, ctx.threads);
-  const double tol2 = ctx.cg_tolerance * ctx.cg_tolerance;
+  const double tol2 = cg_tolerance_ * cg_tolerance_;
   int it = 0;
   // Below this residual (kg m/s, squared) the system is solved to rounding: a cloth at rest
   // has b ~ 0, and iterating on rounding noise can lose conjugacy and diverge.
   constexpr double kFloor = 1e-32;
-  while (it < ctx.cg_max_iterations && delta > tol2 * delta0 && delta > kFloor) {
+  while (it < cg_max_iterations_ && delta > tol2 * delta0 && delta > kFloor) {
     multiply(m, ctx, c_, q_);
     filter(q_);
     const double cq = dot(c_, q_, partial_, ctx.threads);

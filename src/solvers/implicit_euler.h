@@ -10,7 +10,9 @@ namespace drape {
 // Baraff-Witkin backward Euler with a matrix-free filtered PCG; see implicit_euler.cpp.
 class ImplicitEuler final : public Solver {
  public:
-  void prepare(const Model& model, StepContext& ctx) override;
+  explicit ImplicitEuler(const SolverOptions& options)
+      : cg_tolerance_(options.cg_tolerance), cg_max_iterations_(options.cg_max_iterations) {}
+  void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) override;
   void advance(const Model& model, State& state, StepContext& ctx) override;
 
  private:
@@ -25,6 +27,8 @@ class ImplicitEuler final : public Solver {
   void gather(const StepContext& ctx, const std::vector<Vec3>& p, std::vector<Vec3>& out,
               std::ptrdiff_t np) const;
 
+  double cg_tolerance_ = 1e-6;   // relative residual at which CG stops
+  int cg_max_iterations_ = 500;  // CG iteration cap per step
   // Per spring: the symmetric block H_e = h^2 K_e + h C_e (6 entries), and its product scratch.
   std::vector<double> hxx_, hxy_, hxz_, hyy_, hyz_, hzz_;
   std::vector<Vec3> spring_out_;

@@ -9,14 +9,18 @@
 #include "solvers/xpbd.h"
 
 #include <fmt/format.h>
+#include <type_traits>
 
 namespace drape {
 
 namespace {
 
 template <class T>
-std::unique_ptr<Solver> make() {
-  return std::make_unique<T>();
+std::unique_ptr<Solver> make(const SolverOptions& options) {
+  if constexpr (std::is_constructible_v<T, const SolverOptions&>)
+    return std::make_unique<T>(options);
+  else
+    return std::make_unique<T>();
 }
 
 const SolverEntry kSolvers[] = {
@@ -34,9 +38,14 @@ std::span<const SolverEntry> solver_registry() {
   return kSolvers;
 }
 
-std::unique_ptr<Solver> make_solver(std::string_view name) {
+SolverOptions SolverOptions::from(const SimulationSettings& simulation) {
+  return {simulation.cg_tolerance, simulation.cg_max_iterations, simulation.iterations,
+          simulation.tethers};
+}
+
+std::unique_ptr<Solver> make_solver(std::string_view name, const SolverOptions& options) {
   for (const SolverEntry& e : kSolvers)
-    if (name == e.name) return e.make();
+    if (name == e.name) return e.make(options);
   throw Error(ErrorKind::kInput, fmt::format("unknown solver '{}'", name));
 }
 

@@ -3,6 +3,7 @@
 // before the step, so `x += dt * v` moves them exactly as scripted.
 #pragma once
 
+#include <drape/kinematics.h>
 #include <drape/model.h>
 #include <drape/settings.h>
 #include <drape/state.h>
@@ -44,26 +45,29 @@ struct ElementForces {
   }
 };
 
-// Per-step inputs and scratch, allocated once per simulation.
+// What a solver's step reads, reports and works in, as Jolt's soft-body update context: the
+// inputs are the run's, set once by the simulation; the report is written by each step and
+// summed over a frame by the simulation; the scratch is sized once per model (allocate, again
+// at each re-bake) and reused, so that a step allocates nothing.
 //
 // Forces are computed in two passes so that no two threads ever write the same particle and
 // the sums do not depend on the thread count: each spring writes its own force (pass 1), then
 // each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
-  double dt = 0.0;                                 // s
+  // Inputs, the same for every step of the run.
+  double dt = 0.0;                                 // s, the one time step of the run
   Vec3 gravity{0.0, -9.81, 0.0};                   // m/s^2
   double drag = 0.0;                               // N*s/m^3, air drag per unit area
   int threads = 0;                                 // OpenMP threads, 0 = the runtime's default
   const detail::ColliderSet* colliders = nullptr;  // for solvers that constrain contacts
-  double cg_tolerance = 1e-6;        // implicit Euler: relative residual at which CG stops
-  int cg_max_iterations = 500;       // implicit Euler: CG iteration cap per step
-  int iterations = 1;                // xpbd: constraint iterations per step
-  bool tethers = false;              // xpbd: long-range attachments to the pinned particles
   bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
-  // Reported by the solver, accumulated over a frame by the simulation (0 for explicit ones).
+
+  // Report, reset by the simulation at the start of a frame (0 for the explicit solvers).
   long long solver_iterations = 0;  // CG iterations (implicit) or constraint sweeps (xpbd)
   double solver_residual = 0.0;     // relative residual of the last linear solve
-  std::vector<double> fx, fy, fz;   // N, total force on each particle
+
+  // Scratch: the last force evaluation, and the tables that sum it per particle.
+  std::vector<double> fx, fy, fz;                       // N, total force on each particle
   std::vector<double> spring_fx, spring_fy, spring_fz;  // N, each spring's force on its end a
   std::vector<double> spring_length;                    // m, current length of each spring
   std::vector<double> spring_tension;  // N, elastic tension of each spring (> 0 stretched)
@@ -75,6 +79,17 @@ struct StepContext {
   bool have_forces = false;  // the arrays above hold a valid evaluation
 
   void allocate(const Model& model);
+};
+
+// The knobs of the solvers that iterate, from [simulation]; each solver keeps those it uses
+// when it is made (make_solver).
+struct SolverOptions {
+  double cg_tolerance = 1e-6;   // implicit Euler: relative residual at which CG stops
+  int cg_max_iterations = 500;  // implicit Euler: CG iteration cap per step
+  int iterations = 1;           // xpbd: constraint iterations per step
+  bool tethers = false;         // xpbd: long-range attachments to the kinematic particles
+
+  static SolverOptions from(const SimulationSettings& simulation);
 };
 
 // Loops over at least this many items run on several threads; smaller ones are not worth it.
@@ -115,9 +130,11 @@ struct ParticleViews {
 class Solver {
  public:
   virtual ~Solver() = default;
-  // Called once, after ctx.allocate(model): bake solver-specific tables and scratch.
-  virtual void prepare(const Model& model, StepContext& ctx) {
+  // Called after ctx.allocate(model), at the start and at each re-bake (a tear, a pin edit):
+  // bake solver-specific tables and scratch.
+  virtual void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) {
     (void)model;
+    (void)kinematics;
     (void)ctx;
   }
   virtual void advance(const Model& model, State& state, StepContext& ctx) = 0;
@@ -132,11 +149,11 @@ class Solver {
 struct SolverEntry {
   const char* name;
   const char* summary;
-  std::unique_ptr<Solver> (*make)();
+  std::unique_ptr<Solver> (*make)(const SolverOptions& options);
 };
 
 // The one list of solvers; adding a solver adds a line to it (solvers/registry.cpp).
 std::span<const SolverEntry> solver_registry();
-std::unique_ptr<Solver> make_solver(std::string_view name);
+std::unique_ptr<Solver> make_solver(std::string_view name, const SolverOptions& options = {});
 
 }  // namespace drape

@@ -4,10 +4,14 @@
 //
 // Every spring is a distance constraint C = |x_a - x_b| - l with compliance alpha = 1/k (m/N),
 // taken from the same material mapping as the force-based solvers, so the same scene means the
-// same cloth; bending is the report's skip-one springs as distance constraints. Each step:
+// same cloth (the report's skip-one bending springs too). The dihedral bending elements are
+// constraints of their own: a hinge's C = theta - theta0 and an angle spring's three components
+// of r, each with compliance 1/k. Tethers (optional) tie particles to the kinematic ones. Each
+// step:
 //   predict  v += h g (drag implicit), x_prev = x, x += h v
-//   solve    `iterations` sweeps over the constraint colours (lambda reset each step, eq. 18)
-//            then contact constraints with position-level Coulomb friction (Macklin et al. 2014)
+//   solve    `iterations` sweeps (lambda reset each step, eq. 18), each: contact constraints
+//            with position-level Coulomb friction (Macklin et al. 2014), then the springs,
+//            hinges and angle springs colour by colour, then the tethers
 //   update   v = (x - x_prev) / h
 //   damp     each spring's relative velocity along it, by backward Euler of -c v_rel
 // Damping is a velocity pass rather than the XPBD damping term (eq. 26): that term multiplies
@@ -86,7 +90,7 @@ void for_each_colour(const Xpbd::Colouring& groups, Kernel kernel) {
 
 }  // namespace
 
-void Xpbd::prepare(const Model& model, StepContext& ctx) {
+void Xpbd::prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) {
   const std::size_t n = model.particle_count, e = model.springs.size(), nh = model.hinges.size();
   springs_ = colour_greedy(n, e, [&](std::size_t k, std::int32_t* v) {
     v[0] = model.springs.a[k], v[1] = model.springs.b[k];
@@ -129,7 +133,7 @@ void Xpbd::prepare(const Model& model, StepContext& ctx) {
   for (auto* v : {&px_, &py_, &pz_}) v->assign(n, 0.0);
   pos_.assign(4 * n, 0.0);
   vel_.assign(4 * n, 0.0);
-  build_tethers(model, ctx);
+  build_tethers(model, kinematics, ctx);
 }
 
 // Long-range attachments (Kim, Chentanez & Mueller 2012): each particle is tied to the pinned
@@ -139,16 +143,12 @@ void Xpbd::prepare(const Model& model, StepContext& ctx) {
 // cloth it is the shortest path along the structural and shear springs, longer than the true
 // geodesic (so the tether is slack, never too tight). Two pins as far apart as the cloth between
 // them is long then hold that edge straight, which no number of sweeps can do.
-void Xpbd::build_tethers(const Model& m, const StepContext& ctx) {
+void Xpbd::build_tethers(const Model& m, const Kinematics& kinematics, const StepContext& ctx) {
   constexpr std::size_t kMaxAnchors = 8;
   tether_begin_.clear(), tether_particle_.clear(), tether_anchor_.clear(), tether_length_.clear();
-  if (!ctx.tethers) return;
+  if (!tethers_) return;
   const std::size_t n = m.particle_count;
-  std::vector<std::int32_t> anchors = m.pinned;
-  for (const Model::Motion& motion : m.motions)
-    anchors.insert(anchors.end(), motion.particles.begin(), motion.particles.end());
-  std::sort(anchors.begin(), anchors.end());
-  anchors.erase(std::unique(anchors.begin(), anchors.end()), anchors.end());
+  const std::vector<std::int32_t> anchors = kinematics.anchors();
   if (anchors.empty()) return;
   // Shortest paths along the springs from a set of sources: distance and nearest source.
   const auto dijkstra = [&](const std::vector<std::int32_t>& sources, std::vector<double>& dist,
@@ -453,7 +453,7 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
 #pragma omp parallel num_threads(ctx.threads) if (parallel)
   {
     predict(m, s, ctx);
-    for (int it = 0; it < ctx.iterations; ++it) {
+    for (int it = 0; it < iterations_; ++it) {
       solve_contacts(ctx);
       solve_springs();
       for_each_colour(hinges_, [&](std::ptrdiff_t k) { solve_hinge(m, hinges_.order[k]); });
@@ -464,7 +464,7 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
     damp_springs(h);
     store_velocities(s);
   }
-  ctx.solver_iterations += ctx.iterations;
+  ctx.solver_iterations += iterations_;
   // Tearing reads spring lengths and tensions: the constraint forces of this step, only when
   // they are needed.
   if (ctx.need_spring_lengths)

@@ -17,7 +17,9 @@ class Xpbd final : public Solver {
     int serial = -1;
   };
 
-  void prepare(const Model& model, StepContext& ctx) override;
+  explicit Xpbd(const SolverOptions& options)
+      : iterations_(options.iterations), tethers_(options.tethers) {}
+  void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) override;
   void advance(const Model& model, State& state, StepContext& ctx) override;
   void evaluate_forces(const Model& model, const State& state, StepContext& ctx) override;
 
@@ -34,7 +36,10 @@ class Xpbd final : public Solver {
   void damp_springs(double h);
   void store_velocities(State& s);
   void refresh_compliance(const Model& m, const State& s, double h);
-  void build_tethers(const Model& m, const StepContext& ctx);
+  void build_tethers(const Model& m, const Kinematics& kinematics, const StepContext& ctx);
+
+  int iterations_ = 1;    // constraint sweeps per step
+  bool tethers_ = false;  // long-range attachments to the kinematic particles
 
   // Springs in colour order (slot k of the arrays below), each colour sorted by particle so
   // that a sweep streams through memory: ends, rest length, alpha~ = 1/(k h^2) (-1 = inactive),

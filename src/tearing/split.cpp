@@ -128,7 +128,8 @@ void Splitter::add_support(Ref r, std::vector<std::int32_t> triangles) {
   list[std::size_t(r.index)] = std::move(triangles);
 }
 
-void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty) {
+void Splitter::split_vertex(Model& m, State& s, Kinematics& kin, std::int32_t v,
+                            std::vector<std::uint8_t>& dirty) {
   std::vector<std::int32_t> tris = fan_[std::size_t(v)];
   std::sort(tris.begin(), tris.end());
   Groups g(tris.size());
@@ -156,7 +157,6 @@ void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std:
   for (std::int32_t t : tris) total += area_[std::size_t(t)];
   const double mass = m.mass[std::size_t(v)], area = m.area[std::size_t(v)];
   double given_mass = 0.0, given_area = 0.0;
-  const bool pinned = std::binary_search(m.pinned.begin(), m.pinned.end(), v);
   for (std::size_t k = 1; k < groups.size(); ++k) {
     double share = 0.0;
     for (std::int32_t t : groups[k]) share += area_[std::size_t(t)];
@@ -174,10 +174,7 @@ void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std:
     if (!m.grid_index.empty()) m.grid_index.push_back(m.grid_index[sv]);
     for (auto* a : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz}) a->push_back((*a)[sv]);
     s.inv_mass.push_back(s.inv_mass[sv] == 0.0 ? 0.0 : 1.0 / m.mass.back());
-    if (pinned) m.pinned.push_back(q);
-    for (Model::Motion& motion : m.motions)
-      if (std::find(motion.particles.begin(), motion.particles.end(), v) != motion.particles.end())
-        motion.particles.push_back(q);
+    kin.add_copy(v, q);
     origin_.push_back(origin_[sv]);
     touched_.push_back(1);
     split_[std::size_t(origin_[sv])] = 1;
@@ -193,7 +190,6 @@ void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std:
   m.mass[std::size_t(v)] = mass - given_mass;  // the copies' masses add up to the original's
   m.area[std::size_t(v)] = area - given_area;
   if (s.inv_mass[std::size_t(v)] != 0.0) s.inv_mass[std::size_t(v)] = 1.0 / m.mass[std::size_t(v)];
-  std::sort(m.pinned.begin(), m.pinned.end());
 }
 
 void Splitter::settle_element(Model& m, State& s, Ref r) {
@@ -328,7 +324,7 @@ void Splitter::settle_element(Model& m, State& s, Ref r) {
           }
 }
 
-bool Splitter::cut(Model& m, State& s, const std::vector<std::int32_t>& slots,
+bool Splitter::cut(Model& m, State& s, Kinematics& kin, const std::vector<std::int32_t>& slots,
                    const std::vector<double>& loads, double time, int frame,
                    std::vector<TearRecord>& log) {
   std::vector<std::uint8_t> dirty(area_.size(), 0);
@@ -362,7 +358,7 @@ bool Splitter::cut(Model& m, State& s, const std::vector<std::int32_t>& slots,
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
   for (std::int32_t v : vertices) touched_[std::size_t(v)] = 1;
-  for (std::int32_t v : vertices) split_vertex(m, s, v, dirty);
+  for (std::int32_t v : vertices) split_vertex(m, s, kin, v, dirty);
   std::vector<Ref> touched;
   for (std::size_t t = 0; t < dirty.size(); ++t)
     if (dirty[t]) touched.insert(touched.end(), users_[t].begin(), users_[t].end());

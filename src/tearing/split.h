@@ -62,8 +62,10 @@ class Splitter {
   // Cuts the given interior slots (each with its twin) and splits the mesh there. Appends one
   // record per slot (time, frame, load and force filled by the caller's values). Returns true
   // if particles or elements changed, so that solvers must re-bake.
-  bool cut(Model& model, State& state, const std::vector<std::int32_t>& slots,
-           const std::vector<double>& loads, double time, int frame, std::vector<TearRecord>& log);
+  // The copies of a split particle take its pins and motions (kinematics).
+  bool cut(Model& model, State& state, Kinematics& kinematics,
+           const std::vector<std::int32_t>& slots, const std::vector<double>& loads, double time,
+           int frame, std::vector<TearRecord>& log);
 
   // The interior uncut edges that follow the segment from -> to: the cheapest path on the mesh
   // between the particles nearest to each end (at rest if `at_rest`, else where they are now),
@@ -83,7 +85,8 @@ class Splitter {
   static std::int32_t particle(const Model& m, Ref r, int j);
   void support_of(const Model& m, Ref r, std::vector<std::int32_t>& out) const;
   void add_support(Ref r, std::vector<std::int32_t> triangles);
-  void split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty);
+  void split_vertex(Model& m, State& s, Kinematics& kin, std::int32_t v,
+                    std::vector<std::uint8_t>& dirty);
   void settle_element(Model& m, State& s, Ref r);
 
   std::vector<std::int32_t> twin_;              // per slot, at bake

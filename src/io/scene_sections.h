@@ -1,0 +1,26 @@
+// The scene reader's parts shared between its files: scene.cpp reads the file and its sections,
+// scene_colliders.cpp the [[collider]] tables.
+#pragma once
+
+#include <drape/settings.h>
+
+#include "io/toml_reader.h"
+
+#include <string>
+#include <vector>
+
+namespace drape::detail {
+
+// [[name]] arrays of tables; a single [name] table is accepted as an array of one.
+std::vector<const toml::table*> table_array(const toml::table& root, const std::string& key,
+                                            const std::string& source);
+
+// Fails on `key` unless the asset at `path` (a mesh) can be read.
+void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
+                          const Settings& s);
+
+// One [[collider]] table, validated; a mesh collider's mesh is parsed and checked closed, and a
+// sphere given by a mesh gets its fitted centre and radius.
+ColliderSettings read_collider(const toml::table& t, const std::string& section, const Settings& s);
+
+}  // namespace drape::detail
