@@ -69,6 +69,8 @@ add_library(drape
   src/collision/capsule.cpp
   src/collision/mesh.cpp
   src/collision/self.cpp
+  src/collision/self_candidates.cpp
+  src/collision/self_intersections.cpp
   src/collision/plane.cpp
   src/collision/sphere.cpp
   src/collision/sphere_fit.cpp

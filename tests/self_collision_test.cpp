@@ -108,7 +108,7 @@ TEST(SelfCollision, KeepsTheThicknessBetweenLayers) {
       for (std::size_t t = 0; t < m.triangles.size(); t += 3) {
         const std::int32_t* v = &m.triangles[t];
         if (v[0] / nu < 2 * m.grid_nv / 3) continue;  // lower layer: the far third of rows
-        int feature = 0;
+        detail::TriangleFeature feature;
         const Vec3 q = detail::closest_on_triangle(
             Vec3(s.x[p], s.y[p], s.z[p]), Vec3(s.x[v[0]], s.y[v[0]], s.z[v[0]]),
             Vec3(s.x[v[1]], s.y[v[1]], s.z[v[1]]), Vec3(s.x[v[2]], s.y[v[2]], s.z[v[2]]), feature);

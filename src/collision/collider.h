@@ -45,6 +45,17 @@ SurfaceQuery sphere_distance(double radius, const Vec3& p);      // centred at t
 SurfaceQuery capsule_distance(const Vec3& a, const Vec3& b, double radius, const Vec3& p);
 SurfaceQuery box_distance(const Vec3& half, const Vec3& p);  // centred, axis-aligned
 
+// The part of a triangle abc that a closest point lies on: its face, a vertex or an edge.
+enum class TriangleFeature : std::uint8_t {
+  kFace,
+  kVertexA,
+  kVertexB,
+  kVertexC,
+  kEdgeAB,
+  kEdgeBC,
+  kEdgeCA,
+};
+
 // A closed triangle mesh with a bounding-volume hierarchy for closest-point queries; the sign
 // comes from angle-weighted pseudo-normals (Baerentzen & Aanaes 2005), exact for a closed mesh.
 class MeshShape {
@@ -64,6 +75,7 @@ class MeshShape {
     std::int32_t right = 0;  // inner node: the right child (the left one follows it)
   };
   std::int32_t build(std::int32_t first, std::int32_t count);
+  const Vec3& pseudo_normal(std::size_t t, TriangleFeature feature) const;
   std::vector<Vec3> vertices_;
   std::vector<std::int32_t> triangles_;
   std::vector<Vec3> face_normal_, edge_normal_, vertex_normal_;  // edge_normal_: 3 per face
@@ -72,12 +84,13 @@ class MeshShape {
   std::vector<Node> nodes_;
 };
 
-// Closest point on triangle abc to p: the point, and the feature it lies on (0 = face, 1..3 =
-// vertex a, b, c, 4..6 = edge ab, bc, ca). Ericson, "Real-Time Collision Detection" 5.1.5.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature);
+// Closest point on triangle abc to p: the point, and the feature it lies on. Ericson,
+// "Real-Time Collision Detection" 5.1.5.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature);
 // The same, with the point's barycentric weights on a, b and c.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature,
-                         Vec3& weights);
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature, Vec3& weights);
 
 // A collider at run time: its shape, where the scene put it, and how it moves.
 class Collider {

@@ -19,40 +19,44 @@
 
 namespace drape::detail {
 
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature,
-                         Vec3& weights) {
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature, Vec3& weights) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return feature = 1, weights = {1.0, 0.0, 0.0}, a;
+  if (d1 <= 0.0 && d2 <= 0.0)
+    return feature = TriangleFeature::kVertexA, weights = {1.0, 0.0, 0.0}, a;
   const Vec3 bp = p - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return feature = 2, weights = {0.0, 1.0, 0.0}, b;
+  if (d3 >= 0.0 && d4 <= d3)
+    return feature = TriangleFeature::kVertexB, weights = {0.0, 1.0, 0.0}, b;
   const double vc = d1 * d4 - d3 * d2;
   if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
     const double t = d1 / (d1 - d3);
-    return feature = 4, weights = {1.0 - t, t, 0.0}, a + t * ab;
+    return feature = TriangleFeature::kEdgeAB, weights = {1.0 - t, t, 0.0}, a + t * ab;
   }
   const Vec3 cp = p - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return feature = 3, weights = {0.0, 0.0, 1.0}, c;
+  if (d6 >= 0.0 && d5 <= d6)
+    return feature = TriangleFeature::kVertexC, weights = {0.0, 0.0, 1.0}, c;
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
     const double t = d2 / (d2 - d6);
-    return feature = 6, weights = {1.0 - t, 0.0, t}, a + t * ac;
+    return feature = TriangleFeature::kEdgeCA, weights = {1.0 - t, 0.0, t}, a + t * ac;
   }
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
     const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return feature = 5, weights = {0.0, 1.0 - t, t}, b + t * (c - b);
+    return feature = TriangleFeature::kEdgeBC, weights = {0.0, 1.0 - t, t}, b + t * (c - b);
   }
   const double denom = 1.0 / (va + vb + vc);
   const double v = vb * denom, w = vc * denom;
-  feature = 0;
+  feature = TriangleFeature::kFace;
   weights = {1.0 - v - w, v, w};
   return a + ab * v + ac * w;
 }
 
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature) {
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature) {
   Vec3 weights;
   return closest_on_triangle(p, a, b, c, feature, weights);
 }
@@ -140,6 +144,28 @@ std::int32_t MeshShape::build(std::int32_t first, std::int32_t count) {
   return index;
 }
 
+// Triangle t's pseudo-normal at a feature: the face normal, or the angle-weighted normal of the
+// vertex or edge.
+const Vec3& MeshShape::pseudo_normal(std::size_t t, TriangleFeature feature) const {
+  switch (feature) {
+    case TriangleFeature::kFace:
+      return face_normal_[t];
+    case TriangleFeature::kVertexA:
+      return vertex_normal_[triangles_[3 * t]];
+    case TriangleFeature::kVertexB:
+      return vertex_normal_[triangles_[3 * t + 1]];
+    case TriangleFeature::kVertexC:
+      return vertex_normal_[triangles_[3 * t + 2]];
+    case TriangleFeature::kEdgeAB:
+      return edge_normal_[3 * t];
+    case TriangleFeature::kEdgeBC:
+      return edge_normal_[3 * t + 1];
+    case TriangleFeature::kEdgeCA:
+      return edge_normal_[3 * t + 2];
+  }
+  return face_normal_[t];
+}
+
 SurfaceQuery MeshShape::distance(const Vec3& p) const {
   auto box_distance2 = [&p](const Node& n) {
     return (n.lo - p).cwiseMax(0.0).cwiseMax(p - n.hi).squaredNorm();
@@ -147,7 +173,7 @@ SurfaceQuery MeshShape::distance(const Vec3& p) const {
   double best = 1e300;
   Vec3 best_point = p;
   std::int32_t best_triangle = 0;
-  int best_feature = 0;
+  TriangleFeature best_feature = TriangleFeature::kFace;
   std::int32_t stack[64];
   int top = 0;
   stack[top++] = 0;
@@ -157,7 +183,7 @@ SurfaceQuery MeshShape::distance(const Vec3& p) const {
     if (node.count > 0) {
       for (std::int32_t k = node.first; k < node.first + node.count; ++k) {
         const std::int32_t t = order_[std::size_t(k)];
-        int feature = 0;
+        TriangleFeature feature;
         const Vec3 q =
             closest_on_triangle(p, vertices_[triangles_[3 * t]], vertices_[triangles_[3 * t + 1]],
                                 vertices_[triangles_[3 * t + 2]], feature);
@@ -173,9 +199,7 @@ SurfaceQuery MeshShape::distance(const Vec3& p) const {
     stack[top++] = left_first ? left : right;
   }
   const std::size_t t = std::size_t(best_triangle);
-  const Vec3 pseudo = best_feature == 0   ? face_normal_[t]
-                      : best_feature <= 3 ? vertex_normal_[triangles_[3 * t + best_feature - 1]]
-                                          : edge_normal_[3 * t + std::size_t(best_feature - 4)];
+  const Vec3 pseudo = pseudo_normal(t, best_feature);
   const Vec3 r = p - best_point;
   const double d = std::sqrt(best);
   const double sign = r.dot(pseudo) < 0.0 ? -1.0 : 1.0;
