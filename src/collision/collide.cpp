@@ -139,10 +139,11 @@ void ColliderSet::begin_step(double t0, double t1) {
     bound1_[c] << pose1_[c].apply(col.bound_centre()), std::isfinite(r) ? r * r : r;
     if (col.moves()) continue;
     if (std::isfinite(r)) {
-      quick_[c] = {1, bound1_[c][0], bound1_[c][1], bound1_[c][2], r * r};
+      quick_[c] = {QuickTest::Kind::kBall, bound1_[c][0], bound1_[c][1], bound1_[c][2], r * r};
     } else if (col.settings().type == ColliderType::kPlane) {
       const Vec3 n = pose1_[c].R * col.settings().normal;
-      quick_[c] = {2, n.x(), n.y(), n.z(), n.dot(pose1_[c].t) + col.settings().thickness + 1e-6};
+      quick_[c] = {QuickTest::Kind::kAbovePlane, n.x(), n.y(), n.z(),
+                   n.dot(pose1_[c].t) + col.settings().thickness + 1e-6};
     }
   }
   dt_ = t1 - t0;
@@ -176,9 +177,11 @@ bool segment_outside_ball(double ax, double ay, double az, double bx, double by,
 bool ColliderSet::path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
                              double bz) const {
   const QuickTest& q = quick_[c];
-  if (q.kind == 2)  // a half-space is convex: both ends above it keeps the path above it
+  // A half-space is convex: both ends above it keeps the path above it.
+  if (q.kind == QuickTest::Kind::kAbovePlane)
     return q.x * ax + q.y * ay + q.z * az > q.r && q.x * bx + q.y * by + q.z * bz > q.r;
-  return q.kind == 1 && segment_outside_ball(ax, ay, az, bx, by, bz, q.x, q.y, q.z, q.r);
+  return q.kind == QuickTest::Kind::kBall &&
+         segment_outside_ball(ax, ay, az, bx, by, bz, q.x, q.y, q.z, q.r);
 }
 
 void ColliderSet::collide(State& s, const std::vector<double>& px, const std::vector<double>& py,
@@ -213,24 +216,86 @@ void ColliderSet::collide_some(State& s, const std::vector<double>& px,
   }
 }
 
+namespace {
+
+// Whether the path a -> b, in a collider's frame, stays outside the bounding sphere of the
+// offset shape: then it cannot touch it.
+bool outside_bound(const Collider& col, const Vec3& a, const Vec3& b) {
+  const double reach = col.bound_radius() + col.settings().thickness + 1e-6;
+  const Vec3& o = col.bound_centre();
+  return std::isfinite(reach) && segment_outside_ball(a.x(), a.y(), a.z(), b.x(), b.y(), b.z(),
+                                                      o.x(), o.y(), o.z(), reach * reach);
+}
+
+// Whether the whole path a -> b lies inside the cached clearance ball (centre xyz, radius w):
+// then it is in free space. Otherwise `clear_a` is the lower bound on the offset distance at a
+// that the ball gives.
+bool inside_clearance(const Eigen::Vector4d& cache, const Vec3& a, const Vec3& b, double& clear_a) {
+  const Vec3 centre = cache.head<3>();
+  const double ra = (a - centre).norm(), rb = (b - centre).norm();
+  if (ra < cache[3] && rb < cache[3]) return true;
+  clear_a = cache[3] - ra;
+  return false;
+}
+
+// Where a particle's path ends in a collider's frame, and the contact found there.
+struct PathEnd {
+  Vec3 b;          // the end point; where the sweep found an entry, moved back to it
+  SurfaceQuery q;  // the shape's query at b
+  double phi;      // offset distance at b: < 0 inside the thickness
+  Vec3 n;          // the normal to push out along
+  bool contact;
+};
+
+// Swept test (conservative advancement: the distance field is 1-Lipschitz, so a step of phi
+// along the path cannot cross the surface). It matters when the path could reach the offset
+// surface and b was not caught on the side it came from: b outside again (passed through a
+// thin shape) or inside but nearer to another face (would be pushed out through the far side).
+void sweep_path(const Collider& col, const Vec3& a, const Vec3& path, double length, double clear_a,
+                PathEnd& end) {
+  const double thickness = col.settings().thickness;
+  const Vec3 dir = path / length;
+  const double tol = 1e-4 * thickness + 1e-9;
+  double t = std::max(clear_a, 0.0);
+  for (int it = 0; it < 64 && t < length; ++it) {
+    const Vec3 p = a + t * dir;
+    const SurfaceQuery h = col.local(p);
+    const double ph = h.distance - thickness;
+    if (ph > tol) {
+      t += ph;
+      continue;
+    }
+    if (h.normal.dot(dir) >= 0.0) {  // grazing or leaving: not an entry, look further on
+      t += std::max(tol, 10.0 * std::abs(ph));
+      continue;
+    }
+    if (end.contact && end.q.normal.dot(h.normal) > 0.0) break;  // caught on the side it came from
+    // Entered at p: stop there, keeping the motion along the surface.
+    const Vec3 rest = end.b - p;
+    end.b = p + (rest - rest.dot(h.normal) * h.normal);
+    end.q = col.local(end.b);
+    end.phi = end.q.distance - thickness;
+    end.n = end.q.normal.dot(h.normal) > 0.0 ? end.q.normal : h.normal;
+    if (end.q.normal.dot(h.normal) <= 0.0) end.b = p, end.phi = 0.0;
+    end.contact = true;
+    break;
+  }
+}
+
+}  // namespace
+
 // One particle against one collider, in the collider's frame, where the collider stands still:
 // the particle moves from a (its start, seen from the start pose) to b (its end, seen from the
 // end pose), so the path a -> b is the motion relative to the collider.
 void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0,
                               bool continuous) {
   const Collider& col = colliders_[c];
-  const ColliderSettings& cs = col.settings();
-  const double thickness = cs.thickness;
+  const double thickness = col.settings().thickness;
   const Vec3 a = pose0_[c].inverse(p0);
-  Vec3 b = pose1_[c].inverse(Vec3(s.x[i], s.y[i], s.z[i]));
+  const Vec3 b = pose1_[c].inverse(Vec3(s.x[i], s.y[i], s.z[i]));
   const Vec3 path = b - a;
   const double length = path.norm();
-  // A path that stays outside the bounding sphere of the offset shape cannot touch it.
-  const double reach = col.bound_radius() + thickness + 1e-6;
-  const Vec3& o = col.bound_centre();
-  if (std::isfinite(reach) && segment_outside_ball(a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), o.x(),
-                                                   o.y(), o.z(), reach * reach))
-    return;
+  if (outside_bound(col, a, b)) return;
 
   // A path shorter than the thickness cannot cross the offset shape, which is at least twice
   // the thickness thick: the discrete test at b is then exact. Longer paths are swept.
@@ -239,60 +304,33 @@ void ColliderSet::collide_one(std::size_t c, State& s, std::size_t i, const Vec3
   double clear_a = 0.0;
   Eigen::Vector4d* cache = col.cached() ? &clearance_[c][i] : nullptr;
   if (cache && (*cache)[3] > 0.0) {
-    const Vec3 centre = cache->head<3>();
-    const double ra = (a - centre).norm(), rb = (b - centre).norm();
-    if (ra < (*cache)[3] && rb < (*cache)[3]) return;  // the whole path is in free space
-    clear_a = (*cache)[3] - ra;
+    if (inside_clearance(*cache, a, b, clear_a)) return;  // the whole path is in free space
   } else if (sweep) {
     clear_a = col.local(a).distance - thickness;
   }
 
-  SurfaceQuery q = col.local(b);
-  double phi = q.distance - thickness;
-  Vec3 n = q.normal;
-  bool contact = phi < 0.0;
-
-  // Swept test (conservative advancement: the distance field is 1-Lipschitz, so a step of phi
-  // along the path cannot cross the surface). It matters when the path could reach the offset
-  // surface and b was not caught on the side it came from: b outside again (passed through a
-  // thin shape) or inside but nearer to another face (would be pushed out through the far side).
-  if (sweep && clear_a > -thickness && length > clear_a) {
-    const Vec3 dir = path / length;
-    const double tol = 1e-4 * thickness + 1e-9;
-    double t = std::max(clear_a, 0.0);
-    for (int it = 0; it < 64 && t < length; ++it) {
-      const Vec3 p = a + t * dir;
-      const SurfaceQuery h = col.local(p);
-      const double ph = h.distance - thickness;
-      if (ph > tol) {
-        t += ph;
-        continue;
-      }
-      if (h.normal.dot(dir) >= 0.0) {  // grazing or leaving: not an entry, look further on
-        t += std::max(tol, 10.0 * std::abs(ph));
-        continue;
-      }
-      if (contact && q.normal.dot(h.normal) > 0.0) break;  // caught on the side it came from
-      // Entered at p: stop there, keeping the motion along the surface.
-      const Vec3 rest = b - p;
-      b = p + (rest - rest.dot(h.normal) * h.normal);
-      q = col.local(b);
-      phi = q.distance - thickness;
-      n = q.normal.dot(h.normal) > 0.0 ? q.normal : h.normal;
-      if (q.normal.dot(h.normal) <= 0.0) b = p, phi = 0.0;
-      contact = true;
-      break;
-    }
-  }
-  if (!contact) {
-    if (cache) *cache = Eigen::Vector4d(b.x(), b.y(), b.z(), phi);
+  PathEnd end{b, col.local(b), 0.0, Vec3::Zero(), false};
+  end.phi = end.q.distance - thickness;
+  end.n = end.q.normal;
+  end.contact = end.phi < 0.0;
+  if (sweep && clear_a > -thickness && length > clear_a)
+    sweep_path(col, a, path, length, clear_a, end);
+  if (!end.contact) {
+    if (cache) *cache = Eigen::Vector4d(end.b.x(), end.b.y(), end.b.z(), end.phi);
     return;
   }
   if (cache) (*cache)[3] = -1.0;
+  respond(c, s, i, a, end.b, end.n, end.phi);
+}
 
-  // Push out along n, then friction on the motion relative to the collider (position level,
-  // as in Macklin et al. 2014, "Unified particle physics", eq. 24: static friction undoes the
-  // tangential motion, kinetic friction shortens it by mu_k times the normal correction).
+// Push out along n, then friction on the motion relative to the collider (position level,
+// as in Macklin et al. 2014, "Unified particle physics", eq. 24: static friction undoes the
+// tangential motion, kinetic friction shortens it by mu_k times the normal correction); a, b
+// and n in the collider's frame, phi the offset distance at b.
+void ColliderSet::respond(std::size_t c, State& s, std::size_t i, const Vec3& a, Vec3 b,
+                          const Vec3& n, double phi) const {
+  const Collider& col = colliders_[c];
+  const ColliderSettings& cs = col.settings();
   const double push = std::max(0.0, -phi);
   b += push * n;
   const Pose& P1 = pose1_[c];

@@ -145,7 +145,7 @@ class ColliderSet {
   // the bounding sphere of the shape plus its thickness, or above a still plane): a test on
   // plain numbers, much cheaper than `query`.
   bool point_clear(std::size_t c, double x, double y, double z) const {
-    if (quick_[c].kind != 0) return path_clear(c, x, y, z, x, y, z);
+    if (quick_[c].kind != QuickTest::Kind::kNone) return path_clear(c, x, y, z, x, y, z);
     const Eigen::Vector4d& b = bound1_[c];
     const double dx = x - b[0], dy = y - b[1], dz = z - b[2];
     return dx * dx + dy * dy + dz * dz > b[3];
@@ -166,14 +166,17 @@ class ColliderSet {
 
  private:
   void collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0, bool continuous);
+  void respond(std::size_t c, State& s, std::size_t i, const Vec3& a, Vec3 b, const Vec3& n,
+               double phi) const;
   std::vector<Collider> colliders_;
   std::vector<Pose> pose0_, pose1_;
   // For a collider that stands still this step, a test on plain numbers in world coordinates
-  // that a path a -> b stays clear of its offset surface: outside the bounding sphere (kind 1:
-  // centre x, y, z and squared reach r) or above the plane (kind 2: unit normal x, y, z and the
-  // height r the path must keep); kind 0: no such test, always run the full one.
+  // that a path a -> b stays clear of its offset surface: outside the bounding sphere (kBall:
+  // centre x, y, z and squared reach r) or above the plane (kAbovePlane: unit normal x, y, z
+  // and the height r the path must keep); kNone: no such test, always run the full one.
   struct QuickTest {
-    int kind = 0;
+    enum class Kind : std::uint8_t { kNone, kBall, kAbovePlane };
+    Kind kind = Kind::kNone;
     double x = 0.0, y = 0.0, z = 0.0, r = 0.0;
   };
   bool path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
