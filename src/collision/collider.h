@@ -45,6 +45,17 @@ SurfaceQuery sphere_distance(double radius, const Vec3& p);      // centred at t
 SurfaceQuery capsule_distance(const Vec3& a, const Vec3& b, double radius, const Vec3& p);
 SurfaceQuery box_distance(const Vec3& half, const Vec3& p);  // centred, axis-aligned
 
+// The part of a triangle abc that a closest point lies on: its face, a vertex or an edge.
+enum class TriangleFeature : std::uint8_t {
+  kFace,
+  kVertexA,
+  kVertexB,
+  kVertexC,
+  kEdgeAB,
+  kEdgeBC,
+  kEdgeCA,
+};
+
 // A closed triangle mesh with a bounding-volume hierarchy for closest-point queries; the sign
 // comes from angle-weighted pseudo-normals (Baerentzen & Aanaes 2005), exact for a closed mesh.
 class MeshShape {
@@ -64,6 +75,7 @@ class MeshShape {
     std::int32_t right = 0;  // inner node: the right child (the left one follows it)
   };
   std::int32_t build(std::int32_t first, std::int32_t count);
+  const Vec3& pseudo_normal(std::size_t t, TriangleFeature feature) const;
   std::vector<Vec3> vertices_;
   std::vector<std::int32_t> triangles_;
   std::vector<Vec3> face_normal_, edge_normal_, vertex_normal_;  // edge_normal_: 3 per face
@@ -72,12 +84,13 @@ class MeshShape {
   std::vector<Node> nodes_;
 };
 
-// Closest point on triangle abc to p: the point, and the feature it lies on (0 = face, 1..3 =
-// vertex a, b, c, 4..6 = edge ab, bc, ca). Ericson, "Real-Time Collision Detection" 5.1.5.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature);
+// Closest point on triangle abc to p: the point, and the feature it lies on. Ericson,
+// "Real-Time Collision Detection" 5.1.5.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature);
 // The same, with the point's barycentric weights on a, b and c.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, int& feature,
-                         Vec3& weights);
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         TriangleFeature& feature, Vec3& weights);
 
 // A collider at run time: its shape, where the scene put it, and how it moves.
 class Collider {
@@ -132,7 +145,7 @@ class ColliderSet {
   // the bounding sphere of the shape plus its thickness, or above a still plane): a test on
   // plain numbers, much cheaper than `query`.
   bool point_clear(std::size_t c, double x, double y, double z) const {
-    if (quick_[c].kind != 0) return path_clear(c, x, y, z, x, y, z);
+    if (quick_[c].kind != QuickTest::Kind::kNone) return path_clear(c, x, y, z, x, y, z);
     const Eigen::Vector4d& b = bound1_[c];
     const double dx = x - b[0], dy = y - b[1], dz = z - b[2];
     return dx * dx + dy * dy + dz * dz > b[3];
@@ -153,14 +166,17 @@ class ColliderSet {
 
  private:
   void collide_one(std::size_t c, State& s, std::size_t i, const Vec3& p0, bool continuous);
+  void respond(std::size_t c, State& s, std::size_t i, const Vec3& a, Vec3 b, const Vec3& n,
+               double phi) const;
   std::vector<Collider> colliders_;
   std::vector<Pose> pose0_, pose1_;
   // For a collider that stands still this step, a test on plain numbers in world coordinates
-  // that a path a -> b stays clear of its offset surface: outside the bounding sphere (kind 1:
-  // centre x, y, z and squared reach r) or above the plane (kind 2: unit normal x, y, z and the
-  // height r the path must keep); kind 0: no such test, always run the full one.
+  // that a path a -> b stays clear of its offset surface: outside the bounding sphere (kBall:
+  // centre x, y, z and squared reach r) or above the plane (kAbovePlane: unit normal x, y, z
+  // and the height r the path must keep); kNone: no such test, always run the full one.
   struct QuickTest {
-    int kind = 0;
+    enum class Kind : std::uint8_t { kNone, kBall, kAbovePlane };
+    Kind kind = Kind::kNone;
     double x = 0.0, y = 0.0, z = 0.0, r = 0.0;
   };
   bool path_clear(std::size_t c, double ax, double ay, double az, double bx, double by,
