@@ -4,6 +4,7 @@
 #include <drape/model.h>
 #include <drape/settings.h>
 #include <drape/state.h>
+#include <drape/tear_event.h>
 
 #include <memory>
 #include <string>
@@ -27,17 +28,6 @@ struct FrameStats {
   long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
   double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
   double step_ms = 0.0;             // wall time of the frame's steps
-};
-
-// One edge torn (or cut), as tears.csv records it.
-struct TearEvent {
-  double time = 0.0;                      // s, end of the step in which it tore
-  int frame = 0;                          // the frame being computed (1 = the first)
-  std::int32_t a = 0, b = 0;              // the edge's particles, in the original numbering
-  Vec3 position{0.0, 0.0, 0.0};           // m, the edge's midpoint when it tore
-  double load = 0.0;                      // N/m, tension across the edge (0 for a cut)
-  double force = 0.0;                     // N, load times the edge's rest length
-  std::int32_t piece_a = 0, piece_b = 0;  // the piece each side is in after the split
 };
 
 // The names `simulation.solver` accepts, in the order `drape info` lists them.

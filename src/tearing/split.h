@@ -14,8 +14,8 @@
 #pragma once
 
 #include <drape/model.h>
-#include <drape/simulation.h>
 #include <drape/state.h>
+#include <drape/tear_event.h>
 
 #include <cstdint>
 #include <vector>
