@@ -55,6 +55,7 @@ add_library(drape
   src/io/png.cpp
   src/io/run_record.cpp
   src/model/model.cpp
+  src/model/grid.cpp
   src/model/hinges.cpp
   src/model/selectors.cpp
   src/solvers/forces.cpp

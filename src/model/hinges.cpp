@@ -13,7 +13,7 @@
 // edge hinges (a clamped strip on a grid sagged 20-40% more than the beam solution at any
 // resolution). Grids therefore bend through angle springs along rows and columns, and keep a
 // hinge only on the cell diagonals, for twist: with the diagonals alternating cell to cell
-// (model.cpp) a diagonal hinge folds by -+sqrt(2) h kappa_uv, storing 2 B kappa_uv^2 per unit
+// (grid.cpp) a diagonal hinge folds by -+sqrt(2) h kappa_uv, storing 2 B kappa_uv^2 per unit
 // area with the formula above; the factor 1/2 the grid passes makes the total
 // 1/2 B (kappa_uu^2 + kappa_vv^2 + 2 kappa_uv^2) = 1/2 B (kappa_1^2 + kappa_2^2), the same for
 // every bending direction. `factor` 0 skips an edge.
