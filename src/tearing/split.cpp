@@ -32,6 +32,16 @@ double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
   return (p - (a + t * d)).norm();
 }
 
+// The edge slots of the given triangles whose spring is `from` now name `to`.
+void retarget_slots(Model& m, const std::vector<std::int32_t>& triangles, std::int32_t from,
+                    std::int32_t to) {
+  for (std::int32_t t : triangles)
+    for (int e = 0; e < 3; ++e) {
+      std::int32_t& slot_spring = m.triangle_springs[3 * std::size_t(t) + std::size_t(e)];
+      if (slot_spring == from) slot_spring = to;
+    }
+}
+
 }  // namespace
 
 Splitter::Splitter(const Model& m) {
@@ -70,8 +80,8 @@ Splitter::Splitter(const Model& m) {
   users_.assign(tris, {});
   const std::size_t counts[3] = {m.springs.size(), m.angles.size(), m.hinges.size()};
   std::vector<std::int32_t> support;
-  for (std::uint8_t kind = 0; kind < 3; ++kind)
-    for (std::size_t k = 0; k < counts[kind]; ++k) {
+  for (Kind kind : {Kind::kSpring, Kind::kAngleSpring, Kind::kHinge})
+    for (std::size_t k = 0; k < counts[std::size_t(kind)]; ++k) {
       support_of(m, {kind, std::int32_t(k)}, support);
       add_support({kind, std::int32_t(k)}, support);
     }
@@ -79,8 +89,9 @@ Splitter::Splitter(const Model& m) {
 
 std::int32_t* Splitter::particles(Model& m, Ref r, int j) {
   const auto k = std::size_t(r.index);
-  if (r.kind == 0) return j == 0 ? &m.springs.a[k] : &m.springs.b[k];
-  if (r.kind == 1) return j == 0 ? &m.angles.a[k] : j == 1 ? &m.angles.b[k] : &m.angles.c[k];
+  if (r.kind == Kind::kSpring) return j == 0 ? &m.springs.a[k] : &m.springs.b[k];
+  if (r.kind == Kind::kAngleSpring)
+    return j == 0 ? &m.angles.a[k] : j == 1 ? &m.angles.b[k] : &m.angles.c[k];
   return j == 0   ? &m.hinges.a[k]
          : j == 1 ? &m.hinges.b[k]
          : j == 2 ? &m.hinges.c[k]
@@ -89,8 +100,9 @@ std::int32_t* Splitter::particles(Model& m, Ref r, int j) {
 
 std::int32_t Splitter::particle(const Model& m, Ref r, int j) {
   const auto k = std::size_t(r.index);
-  if (r.kind == 0) return j == 0 ? m.springs.a[k] : m.springs.b[k];
-  if (r.kind == 1) return j == 0 ? m.angles.a[k] : j == 1 ? m.angles.b[k] : m.angles.c[k];
+  if (r.kind == Kind::kSpring) return j == 0 ? m.springs.a[k] : m.springs.b[k];
+  if (r.kind == Kind::kAngleSpring)
+    return j == 0 ? m.angles.a[k] : j == 1 ? m.angles.b[k] : m.angles.c[k];
   return j == 0 ? m.hinges.a[k] : j == 1 ? m.hinges.b[k] : j == 2 ? m.hinges.c[k] : m.hinges.d[k];
 }
 
@@ -122,7 +134,7 @@ void Splitter::support_of(const Model& m, Ref r, std::vector<std::int32_t>& out)
 }
 
 void Splitter::add_support(Ref r, std::vector<std::int32_t> triangles) {
-  auto& list = support_[r.kind];
+  auto& list = support_[std::size_t(r.kind)];
   if (std::size_t(r.index) >= list.size()) list.resize(std::size_t(r.index) + 1);
   for (std::int32_t t : triangles) users_[std::size_t(t)].push_back(r);
   list[std::size_t(r.index)] = std::move(triangles);
@@ -196,14 +208,32 @@ void Splitter::split_vertex(Model& m, State& s, std::int32_t v, std::vector<std:
   std::sort(m.pinned.begin(), m.pinned.end());
 }
 
-void Splitter::settle_element(Model& m, State& s, Ref r) {
+// One connected group of an element's support after a cut: its triangles, their rest area, and
+// the copy of each of the element's particles among its corners (-1 where it has none).
+struct Splitter::Side {
+  std::vector<std::int32_t> triangles;
+  double area = 0.0;
+  std::int32_t particle[4] = {-1, -1, -1, -1};
+  bool covers = true;  // it holds a copy of every particle, and only one of each
+};
+
+bool Splitter::alive(const Model& m, const State& s, Ref r) {
   const auto k = std::size_t(r.index);
-  const bool alive = r.kind == 0   ? !s.broken[k]
-                     : r.kind == 1 ? m.angles.stiffness[k] > 0.0
-                                   : m.hinges.stiffness[k] > 0.0;
-  if (!alive) return;
-  const std::vector<std::int32_t> support = support_[r.kind][k];
-  if (support.empty()) return;
+  switch (r.kind) {
+    case Kind::kSpring:
+      return !s.broken[k];
+    case Kind::kAngleSpring:
+      return m.angles.stiffness[k] > 0.0;
+    case Kind::kHinge:
+      return m.hinges.stiffness[k] > 0.0;
+  }
+  return false;
+}
+
+// The support's triangles grouped by the edges still uncut between them, in the order of their
+// first triangles; `total` is the support's rest area.
+std::vector<Splitter::Side> Splitter::group_support(const std::vector<std::int32_t>& support,
+                                                    double& total) const {
   Groups g(support.size());
   for (std::size_t i = 0; i < support.size(); ++i)
     for (int e = 0; e < 3; ++e) {
@@ -212,16 +242,8 @@ void Splitter::settle_element(Model& m, State& s, Ref r) {
       const auto j = std::find(support.begin(), support.end(), tw / 3) - support.begin();
       if (std::size_t(j) < support.size()) g.join(std::int32_t(i), std::int32_t(j));
     }
-  const int n = arity(r.kind);
-  struct Side {
-    std::vector<std::int32_t> triangles;
-    double area = 0.0;
-    std::int32_t particle[4] = {-1, -1, -1, -1};
-    bool covers = true;
-  };
   std::vector<Side> sides;
   std::vector<std::int32_t> side_of(support.size(), -1);
-  double total = 0.0;
   for (std::size_t i = 0; i < support.size(); ++i) {
     const std::int32_t root = g.find(std::int32_t(i));
     if (side_of[std::size_t(root)] < 0) {
@@ -233,99 +255,136 @@ void Splitter::settle_element(Model& m, State& s, Ref r) {
     side.area += area_[std::size_t(support[i])];
     total += area_[std::size_t(support[i])];
   }
-  for (Side& side : sides)
-    for (int j = 0; j < n && side.covers; ++j) {
-      const std::int32_t o = origin_[std::size_t(particle(m, r, j))];
-      for (std::int32_t t : side.triangles)
-        for (int c = 0; c < 3; ++c) {
-          const std::int32_t q = m.triangles[3 * std::size_t(t) + c];
-          if (origin_[std::size_t(q)] != o) continue;
-          if (side.particle[j] >= 0 && side.particle[j] != q) side.covers = false;  // ambiguous
-          side.particle[j] = q;
-        }
-      if (side.particle[j] < 0) side.covers = false;
-    }
-  std::vector<const Side*> kept;
-  for (const Side& side : sides)
-    if (side.covers) kept.push_back(&side);
-  if (kept.empty()) {  // the element spans the cut
-    if (r.kind == 0) {
+  return sides;
+}
+
+// Which copy of each of the element's particles the side holds; a side with none of one, or two
+// copies of one (ambiguous), does not cover the element.
+void Splitter::find_copies(const Model& m, Ref r, Side& side) const {
+  const int n = arity(r.kind);
+  for (int j = 0; j < n && side.covers; ++j) {
+    const std::int32_t o = origin_[std::size_t(particle(m, r, j))];
+    for (std::int32_t t : side.triangles)
+      for (int c = 0; c < 3; ++c) {
+        const std::int32_t q = m.triangles[3 * std::size_t(t) + c];
+        if (origin_[std::size_t(q)] != o) continue;
+        if (side.particle[j] >= 0 && side.particle[j] != q) side.covers = false;  // ambiguous
+        side.particle[j] = q;
+      }
+    if (side.particle[j] < 0) side.covers = false;
+  }
+}
+
+// An element that spans the cut: a spring keeps its slot, broken, with k = c = 0 (as the
+// threshold rule leaves it); a bending element keeps k = 0.
+void Splitter::break_element(Model& m, State& s, Ref r) {
+  const auto k = std::size_t(r.index);
+  switch (r.kind) {
+    case Kind::kSpring:
       s.broken[k] = 1;
       s.stiffness[k] = s.damping[k] = 0.0;
       ++s.broken_count;
-    } else if (r.kind == 1) {
+      break;
+    case Kind::kAngleSpring:
       m.angles.stiffness[k] = 0.0;
-    } else {
+      break;
+    case Kind::kHinge:
       m.hinges.stiffness[k] = 0.0;
+      break;
+  }
+}
+
+// Appends a copy of element r with zero stiffness (and damping) and unset particles.
+Splitter::Ref Splitter::copy_element(Model& m, State& s, Ref r) {
+  const auto k = std::size_t(r.index);
+  Ref at = r;
+  switch (r.kind) {
+    case Kind::kSpring: {
+      Springs& sp = m.springs;
+      at.index = std::int32_t(sp.size());
+      sp.a.push_back(0), sp.b.push_back(0);
+      sp.rest.push_back(sp.rest[k]);
+      sp.stiffness.push_back(0.0), sp.damping.push_back(0.0);
+      sp.kind.push_back(sp.kind[k]);
+      s.broken.push_back(0), s.stiffness.push_back(0.0), s.damping.push_back(0.0);
+      break;
     }
-    return;
+    case Kind::kAngleSpring:
+      at.index = std::int32_t(m.angles.size());
+      for (auto* a : {&m.angles.a, &m.angles.b, &m.angles.c}) a->push_back(0);
+      m.angles.stiffness.push_back(0.0);
+      break;
+    case Kind::kHinge:
+      at.index = std::int32_t(m.hinges.size());
+      for (auto* a : {&m.hinges.a, &m.hinges.b, &m.hinges.c, &m.hinges.d}) a->push_back(0);
+      m.hinges.rest_angle.push_back(m.hinges.rest_angle[k]);
+      m.hinges.stiffness.push_back(0.0);
+      break;
   }
-  auto place = [&](Ref at, const Side& side) {
-    for (int j = 0; j < n; ++j) *particles(m, at, j) = side.particle[j];
-  };
-  if (sides.size() == 1) {
-    place(r, *kept[0]);
-    return;
-  }
-  // Shared between the sides that hold it, by area.
+  return at;
+}
+
+void Splitter::place(Model& m, Ref r, const Side& side) {
+  for (int j = 0; j < arity(r.kind); ++j) *particles(m, r, j) = side.particle[j];
+}
+
+// An element along the cut: each side that holds it keeps a copy (the first side the element
+// itself), its stiffness and damping scaled by the side's share of the support's area.
+void Splitter::share_element(Model& m, State& s, Ref r, const std::vector<const Side*>& kept,
+                             double total) {
+  const auto k = std::size_t(r.index);
   Springs& sp = m.springs;
   double base[4] = {0.0, 0.0, 0.0, 0.0};
-  if (r.kind == 0)
+  if (r.kind == Kind::kSpring)
     base[0] = sp.stiffness[k], base[1] = sp.damping[k], base[2] = s.stiffness[k],
     base[3] = s.damping[k];
   else
-    base[0] = r.kind == 1 ? m.angles.stiffness[k] : m.hinges.stiffness[k];
+    base[0] = r.kind == Kind::kAngleSpring ? m.angles.stiffness[k] : m.hinges.stiffness[k];
   for (std::size_t i = 0; i < kept.size(); ++i) {
     const Side& side = *kept[i];
     const double share = side.area / total;
-    Ref at = r;
-    if (i > 0) {
-      if (r.kind == 0) {
-        at.index = std::int32_t(sp.size());
-        sp.a.push_back(0), sp.b.push_back(0);
-        sp.rest.push_back(sp.rest[k]);
-        sp.stiffness.push_back(0.0), sp.damping.push_back(0.0);
-        sp.kind.push_back(sp.kind[k]);
-        s.broken.push_back(0), s.stiffness.push_back(0.0), s.damping.push_back(0.0);
-      } else if (r.kind == 1) {
-        at.index = std::int32_t(m.angles.size());
-        for (auto* a : {&m.angles.a, &m.angles.b, &m.angles.c}) a->push_back(0);
-        m.angles.stiffness.push_back(0.0);
-      } else {
-        at.index = std::int32_t(m.hinges.size());
-        for (auto* a : {&m.hinges.a, &m.hinges.b, &m.hinges.c, &m.hinges.d}) a->push_back(0);
-        m.hinges.rest_angle.push_back(m.hinges.rest_angle[k]);
-        m.hinges.stiffness.push_back(0.0);
-      }
-    }
+    const Ref at = i > 0 ? copy_element(m, s, r) : r;
     const auto at_k = std::size_t(at.index);
-    if (r.kind == 0) {
+    if (r.kind == Kind::kSpring) {
       sp.stiffness[at_k] = base[0] * share, sp.damping[at_k] = base[1] * share;
       s.stiffness[at_k] = base[2] * share, s.damping[at_k] = base[3] * share;
-      for (std::int32_t t : side.triangles)
-        for (int e = 0; e < 3; ++e) {
-          std::int32_t& slot_spring = m.triangle_springs[3 * std::size_t(t) + std::size_t(e)];
-          if (slot_spring == r.index) slot_spring = at.index;
-        }
-    } else if (r.kind == 1) {
+      retarget_slots(m, side.triangles, r.index, at.index);
+    } else if (r.kind == Kind::kAngleSpring) {
       m.angles.stiffness[at_k] = base[0] * share;
     } else {
       m.hinges.stiffness[at_k] = base[0] * share;
     }
-    place(at, side);
+    place(m, at, side);
     if (i == 0)
-      support_[r.kind][k] = side.triangles;
+      support_[std::size_t(r.kind)][k] = side.triangles;
     else
       add_support(at, side.triangles);
   }
-  if (r.kind == 0)  // the sides that let it go no longer have a spring on that edge
+}
+
+void Splitter::settle_element(Model& m, State& s, Ref r) {
+  if (!alive(m, s, r)) return;
+  // A copy: sharing the element rewrites its support.
+  const std::vector<std::int32_t> support = support_[std::size_t(r.kind)][std::size_t(r.index)];
+  if (support.empty()) return;
+  double total = 0.0;
+  std::vector<Side> sides = group_support(support, total);
+  for (Side& side : sides) find_copies(m, r, side);
+  std::vector<const Side*> kept;
+  for (const Side& side : sides)
+    if (side.covers) kept.push_back(&side);
+  if (kept.empty()) {  // the element spans the cut
+    break_element(m, s, r);
+    return;
+  }
+  if (sides.size() == 1) {
+    place(m, r, *kept[0]);
+    return;
+  }
+  share_element(m, s, r, kept, total);
+  if (r.kind == Kind::kSpring)  // the sides that let it go no longer have a spring on that edge
     for (const Side& side : sides)
-      if (!side.covers)
-        for (std::int32_t t : side.triangles)
-          for (int e = 0; e < 3; ++e) {
-            std::int32_t& slot_spring = m.triangle_springs[3 * std::size_t(t) + std::size_t(e)];
-            if (slot_spring == r.index) slot_spring = -1;
-          }
+      if (!side.covers) retarget_slots(m, side.triangles, r.index, -1);
 }
 
 bool Splitter::cut(Model& m, State& s, const std::vector<std::int32_t>& slots,

@@ -59,9 +59,11 @@ class Splitter {
   // The particle a split particle came from (itself for an original one).
   std::int32_t origin(std::int32_t p) const { return origin_[std::size_t(p)]; }
 
-  // Cuts the given interior slots (each with its twin) and splits the mesh there. Appends one
-  // record per slot (time, frame, load and force filled by the caller's values). Returns true
-  // if particles or elements changed, so that solvers must re-bake.
+  // Cuts the given interior slots (each with its twin) and splits the mesh there; a slot on the
+  // border or already cut is skipped. Appends one record per slot cut, with the caller's time,
+  // frame and load (0 where `loads` is empty), the force that load gives over the edge's rest
+  // length, and the pieces on each side. Returns true if particles or elements changed, so that
+  // solvers must re-bake.
   bool cut(Model& model, State& state, const std::vector<std::int32_t>& slots,
            const std::vector<double>& loads, double time, int frame, std::vector<TearRecord>& log);
 
@@ -72,19 +74,31 @@ class Splitter {
                                  const Vec3& to, bool at_rest) const;
 
  private:
+  // The elements a cut re-attaches, in the order it settles them.
+  enum class Kind : std::uint8_t { kSpring, kAngleSpring, kHinge };
   struct Ref {
-    std::uint8_t kind;  // 0 spring, 1 angle spring, 2 hinge
+    Kind kind;
     std::int32_t index;
     bool operator<(const Ref& o) const { return kind != o.kind ? kind < o.kind : index < o.index; }
     bool operator==(const Ref& o) const { return kind == o.kind && index == o.index; }
   };
-  static int arity(std::uint8_t kind) { return kind == 0 ? 2 : kind == 1 ? 3 : 4; }
+  struct Side;  // one connected group of an element's support after a cut (split.cpp)
+  static int arity(Kind kind) {
+    return kind == Kind::kSpring ? 2 : kind == Kind::kAngleSpring ? 3 : 4;
+  }
   static std::int32_t* particles(Model& m, Ref r, int j);
   static std::int32_t particle(const Model& m, Ref r, int j);
   void support_of(const Model& m, Ref r, std::vector<std::int32_t>& out) const;
   void add_support(Ref r, std::vector<std::int32_t> triangles);
   void split_vertex(Model& m, State& s, std::int32_t v, std::vector<std::uint8_t>& dirty);
   void settle_element(Model& m, State& s, Ref r);
+  std::vector<Side> group_support(const std::vector<std::int32_t>& support, double& total) const;
+  void find_copies(const Model& m, Ref r, Side& side) const;
+  void share_element(Model& m, State& s, Ref r, const std::vector<const Side*>& kept, double total);
+  static bool alive(const Model& m, const State& s, Ref r);
+  static void break_element(Model& m, State& s, Ref r);
+  static Ref copy_element(Model& m, State& s, Ref r);
+  static void place(Model& m, Ref r, const Side& side);
 
   std::vector<std::int32_t> twin_;              // per slot, at bake
   std::vector<std::uint8_t> cut_;               // per slot
@@ -94,7 +108,7 @@ class Splitter {
   std::vector<std::uint8_t> split_;             // per original particle: has copies
   std::vector<std::uint8_t> touched_;           // per particle: a cut edge ends there
   std::vector<std::vector<std::int32_t>> fan_;  // per particle: its triangles now
-  std::vector<std::vector<std::int32_t>> support_[3];  // per element of each kind
+  std::vector<std::vector<std::int32_t>> support_[3];  // per element of each Kind
   std::vector<std::vector<Ref>> users_;                // per triangle: elements it supports
 };
 
