@@ -5,6 +5,27 @@
 
 namespace drape::detail {
 
+namespace {
+
+Vec3 rest_position(const Model& m, std::int32_t i) {
+  return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]);
+}
+
+// The direction a crack tip at p grows in: forward, away from the crack that reached it (the sum
+// of its cut edges' directions from their far ends); zero where p is no tip.
+Vec3 crack_forward(const Model& m, const Splitter& splitter, std::int32_t p) {
+  Vec3 forward = Vec3::Zero();
+  for (std::int32_t t : splitter.fan(p))
+    for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
+      const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
+      if (splitter.is_cut(slot) && (a == p || b == p))
+        forward += rest_position(m, p) - rest_position(m, a == p ? b : a);
+    }
+  return forward;
+}
+
+}  // namespace
+
 ProgressiveTearing::ProgressiveTearing(const Model& m, const Settings& settings)
     : stretch_warp_(settings.material.stretch_warp),
       stretch_weft_(settings.material.stretch_weft),
@@ -47,6 +68,24 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
                                 std::vector<std::int32_t>& slots, std::vector<double>& loads) {
   slots.clear();
   loads.clear();
+  compute_stresses(m, s);
+  candidates_.clear();
+  ++stamp_;
+  for (std::size_t p = 0; p < m.particle_count; ++p) {
+    if (!splitter.may_grow(std::int32_t(p))) continue;
+    Overload o;
+    if (!overload_at(splitter, std::int32_t(p), o)) continue;
+    const std::size_t best = crack_edge(m, splitter, std::int32_t(p), o);
+    if (best == SIZE_MAX || stamp_of_[best] == stamp_)
+      continue;  // none, or counted from its other end
+    stamp_of_[best] = stamp_;
+    grow_damage(splitter, std::int32_t(p), best, o, dt);
+  }
+  take_most_overloaded(slots, loads);
+}
+
+// Each triangle's membrane stress from its deformation gradient (see progressive.h).
+void ProgressiveTearing::compute_stresses(const Model& m, const State& s) {
   const std::ptrdiff_t tris = std::ptrdiff_t(rest_.size());
   // Each triangle writes its own stress: no two threads share a slot, any thread count gives
   // the same bits.
@@ -64,94 +103,103 @@ void ProgressiveTearing::select(const Model& m, const State& s, const Splitter& 
     sigma_[3 * std::size_t(t) + 1] = stretch_weft_ * evv;
     sigma_[3 * std::size_t(t) + 2] = shear_ * 2.0 * euv;
   }
-  // Would cutting this edge cut off a scrap of fewer than kScrap triangles on the slot's side?
-  // (A bounded flood fill over the uncut edges, the edge itself taken as cut.)
-  constexpr std::size_t kScrap = 8;
-  auto scrap = [&](std::size_t slot, std::size_t other) {
-    std::vector<std::int32_t>& seen = scratch_;
-    seen.assign(1, std::int32_t(slot / 3));
-    for (std::size_t i = 0; i < seen.size() && seen.size() < kScrap; ++i)
-      for (std::size_t e = 3 * std::size_t(seen[i]); e < 3 * std::size_t(seen[i]) + 3; ++e) {
-        const std::int32_t tw = splitter.twin(e);
-        if (tw < 0 || e == slot || e == other) continue;
-        if (std::find(seen.begin(), seen.end(), tw / 3) == seen.end()) seen.push_back(tw / 3);
-      }
-    return seen.size() < kScrap;
-  };
-  candidates_.clear();
-  ++stamp_;
-  for (std::size_t p = 0; p < m.particle_count; ++p) {
-    if (!splitter.may_grow(std::int32_t(p))) continue;
-    // The stress at the particle: its triangles' stresses, weighted by area.
-    double suu = 0.0, svv = 0.0, suv = 0.0, area = 0.0;
-    for (std::int32_t t : splitter.fan(std::int32_t(p))) {
-      const double a = splitter.rest_area(t);
-      suu += a * sigma_[3 * std::size_t(t)], svv += a * sigma_[3 * std::size_t(t) + 1];
-      suv += a * sigma_[3 * std::size_t(t) + 2], area += a;
-    }
-    if (!(area > 0.0)) continue;
-    suu /= area, svv /= area, suv /= area;
-    const double mean = 0.5 * (suu + svv), radius = std::hypot(0.5 * (suu - svv), suv);
-    const double sigma1 = mean + radius;
-    if (!(sigma1 > 0.0)) continue;
-    const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);
-    const double du = std::cos(angle), dv = std::sin(angle);  // sigma_1's direction
-    const double ratio = sigma1 / (strength_warp_ * du * du + strength_weft_ * dv * dv);
-    if (ratio <= 1.0) continue;
-    // The edge from p that runs most nearly across sigma_1 (its normal within 40 degrees of
-    // it): the crack grows perpendicular to the largest principal stress, one edge at a time
-    // from each tip. A border particle whose interior edges all run along sigma_1 (a clamped
-    // edge pulled straight) starts no crack.
-    // A tip grows forward, away from the crack that reached it (its cut edges' far ends).
-    auto rest = [&m](std::int32_t i) { return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]); };
-    Vec3 forward = Vec3::Zero();
-    for (std::int32_t t : splitter.fan(std::int32_t(p)))
-      for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
-        const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
-        if (splitter.is_cut(slot) && (a == std::int32_t(p) || b == std::int32_t(p)))
-          forward += rest(std::int32_t(p)) - rest(a == std::int32_t(p) ? b : a);
-      }
-    std::size_t best = SIZE_MAX;
-    double best_along = 0.587;  // cos^2 40 degrees
-    for (std::int32_t t : splitter.fan(std::int32_t(p)))
-      for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
-        const std::int32_t tw = splitter.twin(slot);
-        const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
-        if (tw < 0 || (a != std::int32_t(p) && b != std::int32_t(p))) continue;
-        const double* n = rest_[slot / 3].n[slot % 3];
-        const double along = std::pow(n[0] * du + n[1] * dv, 2);
-        const std::size_t key = std::min(slot, std::size_t(tw));
-        const std::int32_t other = a == std::int32_t(p) ? b : a;
-        if (forward.dot(rest(other) - rest(std::int32_t(p))) < 0.0) continue;
-        if (along > best_along || (along == best_along && key < best)) {
-          // Never an edge whose cut would cut off a scrap of a few triangles: a crack that
-          // reaches a border or another crack is fine, shredding its faces into cells is not.
-          if (scrap(slot, std::size_t(tw)) || scrap(std::size_t(tw), slot)) continue;
-          best_along = along, best = key;
-        }
-      }
-    if (best == SIZE_MAX || stamp_of_[best] == stamp_)
-      continue;  // none, or counted from its other end
-    stamp_of_[best] = stamp_;
-    // Damage grows at (v / l) min(1, (ratio - 1) / 0.1): a tip loaded 10% over the strength or
-    // more crosses an edge of length l in l / v, so the crack runs at v at any resolution
-    // (however sharp the grid resolves the stress at its tip).
-    // A crack that starts from the border counts l as kStartLength whatever the grid, so that
-    // the delay before it starts, and so the load at which the sheet starts to tear, does not
-    // depend on the resolution.
-    constexpr double kStartLength = 0.01;  // m
-    double& damage = damage_[best];
-    const double length =
-        splitter.on_cloth_border(std::int32_t(p)) ? kStartLength : rest_[best / 3].length[best % 3];
-    damage = crack_speed_ > 0.0
-                 ? damage + dt * crack_speed_ / length * std::min(1.0, (ratio - 1.0) / 0.1)
-                 : 1.0;
-    if (damage >= 1.0) {
-      candidates_.push_back({ratio, std::int32_t(best)});
-      sigma1_of_[best] = sigma1;
-    }
+}
+
+// The stress at particle p: its triangles' stresses, weighted by area. False unless its largest
+// principal stress passes the strength across its direction.
+bool ProgressiveTearing::overload_at(const Splitter& splitter, std::int32_t p,
+                                     Overload& out) const {
+  double suu = 0.0, svv = 0.0, suv = 0.0, area = 0.0;
+  for (std::int32_t t : splitter.fan(p)) {
+    const double a = splitter.rest_area(t);
+    suu += a * sigma_[3 * std::size_t(t)], svv += a * sigma_[3 * std::size_t(t) + 1];
+    suv += a * sigma_[3 * std::size_t(t) + 2], area += a;
   }
-  // Most overloaded first; equal ratios by slot, so the order never depends on anything else.
+  if (!(area > 0.0)) return false;
+  suu /= area, svv /= area, suv /= area;
+  const double mean = 0.5 * (suu + svv), radius = std::hypot(0.5 * (suu - svv), suv);
+  const double sigma1 = mean + radius;
+  if (!(sigma1 > 0.0)) return false;
+  const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);
+  const double du = std::cos(angle), dv = std::sin(angle);  // sigma_1's direction
+  const double ratio = sigma1 / (strength_warp_ * du * du + strength_weft_ * dv * dv);
+  if (ratio <= 1.0) return false;
+  out = {sigma1, du, dv, ratio};
+  return true;
+}
+
+// The edge from p that runs most nearly across sigma_1 (its normal within 40 degrees of it): the
+// crack grows perpendicular to the largest principal stress, one edge at a time from each tip. A
+// border particle whose interior edges all run along sigma_1 (a clamped edge pulled straight)
+// starts no crack. Returns the edge's lower slot, or SIZE_MAX for none.
+std::size_t ProgressiveTearing::crack_edge(const Model& m, const Splitter& splitter, std::int32_t p,
+                                           const Overload& o) {
+  const Vec3 forward = crack_forward(m, splitter, p);
+  std::size_t best = SIZE_MAX;
+  double best_along = 0.587;  // cos^2 40 degrees
+  for (std::int32_t t : splitter.fan(p))
+    for (std::size_t slot = 3 * std::size_t(t); slot < 3 * std::size_t(t) + 3; ++slot) {
+      const std::int32_t tw = splitter.twin(slot);
+      const std::int32_t a = m.triangles[slot], b = m.triangles[next_slot(slot)];
+      if (tw < 0 || (a != p && b != p)) continue;
+      const double* n = rest_[slot / 3].n[slot % 3];
+      const double along = std::pow(n[0] * o.du + n[1] * o.dv, 2);
+      const std::size_t key = std::min(slot, std::size_t(tw));
+      const std::int32_t other = a == p ? b : a;
+      if (forward.dot(rest_position(m, other) - rest_position(m, p)) < 0.0) continue;
+      if (along > best_along || (along == best_along && key < best)) {
+        // Never an edge whose cut would cut off a scrap of a few triangles: a crack that
+        // reaches a border or another crack is fine, shredding its faces into cells is not.
+        if (cuts_off_scrap(splitter, slot, std::size_t(tw)) ||
+            cuts_off_scrap(splitter, std::size_t(tw), slot))
+          continue;
+        best_along = along, best = key;
+      }
+    }
+  return best;
+}
+
+// Would cutting this edge cut off a scrap of fewer than kScrap triangles on the slot's side?
+// (A bounded flood fill over the uncut edges, the edge itself taken as cut.)
+bool ProgressiveTearing::cuts_off_scrap(const Splitter& splitter, std::size_t slot,
+                                        std::size_t other) {
+  constexpr std::size_t kScrap = 8;
+  std::vector<std::int32_t>& seen = scratch_;
+  seen.assign(1, std::int32_t(slot / 3));
+  for (std::size_t i = 0; i < seen.size() && seen.size() < kScrap; ++i)
+    for (std::size_t e = 3 * std::size_t(seen[i]); e < 3 * std::size_t(seen[i]) + 3; ++e) {
+      const std::int32_t tw = splitter.twin(e);
+      if (tw < 0 || e == slot || e == other) continue;
+      if (std::find(seen.begin(), seen.end(), tw / 3) == seen.end()) seen.push_back(tw / 3);
+    }
+  return seen.size() < kScrap;
+}
+
+// Damage grows at (v / l) min(1, (ratio - 1) / 0.1): a tip loaded 10% over the strength or more
+// crosses an edge of length l in l / v, so the crack runs at v at any resolution (however sharp
+// the grid resolves the stress at its tip). A crack that starts from the border counts l as
+// kStartLength whatever the grid, so that the delay before it starts, and so the load at which
+// the sheet starts to tear, does not depend on the resolution. An edge whose damage reaches 1
+// is a candidate.
+void ProgressiveTearing::grow_damage(const Splitter& splitter, std::int32_t p, std::size_t slot,
+                                     const Overload& o, double dt) {
+  constexpr double kStartLength = 0.01;  // m
+  double& damage = damage_[slot];
+  const double length =
+      splitter.on_cloth_border(p) ? kStartLength : rest_[slot / 3].length[slot % 3];
+  damage = crack_speed_ > 0.0
+               ? damage + dt * crack_speed_ / length * std::min(1.0, (o.ratio - 1.0) / 0.1)
+               : 1.0;
+  if (damage >= 1.0) {
+    candidates_.push_back({o.ratio, std::int32_t(slot)});
+    sigma1_of_[slot] = o.sigma1;
+  }
+}
+
+// Most overloaded first, at most max_per_step; equal ratios by slot, so the order never depends
+// on anything else.
+void ProgressiveTearing::take_most_overloaded(std::vector<std::int32_t>& slots,
+                                              std::vector<double>& loads) {
   const std::size_t take = std::min(candidates_.size(), std::size_t(max_per_step_));
   std::partial_sort(candidates_.begin(), candidates_.begin() + std::ptrdiff_t(take),
                     candidates_.end(), [](const auto& a, const auto& b) {
