@@ -1,5 +1,6 @@
 // The angle spring of three consecutive particles a-b-c (model.h: AngleSprings), shared by the
-// force pass, the implicit solver's Jacobian and the XPBD bending constraint.
+// implicit solver's Jacobian, the XPBD bending constraint and the elastic energy of the stats.
+// The force pass (forces.cpp) writes the same formula out without the 3x3 projectors.
 #pragma once
 
 #include <drape/settings.h>

@@ -15,7 +15,7 @@ namespace drape::detail {
 //   d theta/d x2 = |e| N1/|N1|^2,   d theta/d x3 = |e| N2/|N2|^2,
 //   d theta/d x0 = ((x2 - x1).e/|e|) N1/|N1|^2 + ((x3 - x1).e/|e|) N2/|N2|^2,
 //   d theta/d x1 = -((x2 - x0).e/|e|) N1/|N1|^2 - ((x3 - x0).e/|e|) N2/|N2|^2.
-// The four gradients sum to zero (translation invariance); tests/dihedral_test.cpp checks
+// The four gradients sum to zero (translation invariance); tests/bending_test.cpp checks
 // them against finite differences. Returns false for a degenerate hinge (zero-area triangle).
 inline bool dihedral(const Vec3& x0, const Vec3& x1, const Vec3& x2, const Vec3& x3, double& theta,
                      Vec3 grad[4]) {
