@@ -56,6 +56,7 @@ add_library(drape
   src/io/png.cpp
   src/io/run_record.cpp
   src/model/model.cpp
+  src/model/grid.cpp
   src/model/hinges.cpp
   src/model/selectors.cpp
   src/model/kinematics.cpp
