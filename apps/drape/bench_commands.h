@@ -1,0 +1,25 @@
+// `drape bench`: times the step loop, or compares the solvers' accuracy
+// (apps/drape/bench_commands.cpp).
+#pragma once
+
+#include <drape/drape.h>
+
+#include <string>
+#include <vector>
+
+namespace drape::cli {
+
+struct BenchOptions {
+  std::string scene = kDefaultScene;
+  int grid = 70;
+  std::string solver;
+  int frames = 30;
+  int repeats = 3;
+  int threads = 0;
+  int substeps = 0;  // 0: the scene's, scaled with the grid
+  bool compare = false;
+  std::vector<std::string> sets;  // --set overrides, applied after the options above
+};
+int bench(const BenchOptions& o);
+
+}  // namespace drape::cli
