@@ -267,6 +267,77 @@ struct Buffer {
 
 constexpr int kShadowSize = 2048;
 
+// A ground plane, drawn as a quad large enough to reach the horizon of the picture.
+struct GroundQuad {
+  std::vector<float> positions, normals;
+  std::vector<std::int32_t> triangles;
+  Vec3 centre, origin, u, v;  // the quad's centre; the grid's origin (fixed on the plane)
+};
+
+// What the passes of one picture share: the scene's extent, the key light and the projections.
+struct Frame {
+  Vec3 centre;                // of the scene's bounding box
+  double radius = 0.0;        // of its bounding sphere, m (at least 5 cm)
+  Vec3 up, light_dir;         // unit vectors
+  double distance = 0.0;      // from the eye to the centre, m
+  double ground_half = 0.0;   // half the side of a ground quad, m
+  double grid_spacing = 0.0;  // of the ground's grid lines, m
+  Mat4 light_matrix, view_projection;
+};
+
+Frame frame_for(const RenderScene& scene, const RenderCamera& camera, int width, int height) {
+  Frame f;
+  f.centre = 0.5 * (scene.lo + scene.hi);
+  f.radius = std::max(0.5 * (scene.hi - scene.lo).norm(), 0.05);
+  f.up = camera.up.normalized();
+  const Vec3& up = f.up;
+  // The key light: above, in front and to one side of the view.
+  Vec3 view_dir = camera.eye - camera.target;
+  view_dir -= view_dir.dot(up) * up;
+  if (view_dir.norm() < 1e-9) view_dir = up.unitOrthogonal();
+  view_dir.normalize();
+  f.light_dir = (1.2 * up + 0.9 * view_dir + 0.5 * up.cross(view_dir)).normalized();
+  f.distance = (camera.eye - f.centre).norm();
+  f.ground_half = std::max(6.0 * f.radius, 2.0 * f.distance);
+  // Grid cells of a power of ten near a thirtieth of the viewing distance (10 cm at 3 m), which
+  // stays put while the cloth moves.
+  f.grid_spacing = std::pow(
+      10.0,
+      std::floor(std::log10(std::max((camera.eye - camera.target).norm() / 3.0, 1e-3))) - 1.0);
+  // The shadow map: an orthographic view from the light over the scene's bounding sphere.
+  const Mat4 light_view = look_at(f.centre + 3.0 * f.radius * f.light_dir, f.centre,
+                                  std::abs(f.light_dir.dot(up)) > 0.99 ? up.unitOrthogonal() : up);
+  f.light_matrix = orthographic(1.2 * f.radius, 0.01 * f.radius, 6.0 * f.radius) * light_view;
+  const double near = std::max(1e-3, 0.02 * f.radius);
+  const double far = 4.0 * f.ground_half + 2.0 * f.distance;
+  f.view_projection = perspective(camera.fov, double(width) / double(height), near, far) *
+                      look_at(camera.eye, camera.target, up);
+  return f;
+}
+
+std::vector<GroundQuad> ground_quads(const RenderScene& scene, const Frame& f) {
+  std::vector<GroundQuad> grounds;
+  for (const RenderScene::Plane& plane : scene.planes) {
+    GroundQuad g;
+    const Vec3 n = plane.normal.normalized();
+    g.centre = f.centre - (f.centre - plane.point).dot(n) * n;
+    g.origin = plane.point;
+    g.u = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    g.v = n.cross(g.u);
+    for (int k = 0; k < 4; ++k) {
+      const double su = (k == 1 || k == 2) ? 1.0 : -1.0, sv = k >= 2 ? 1.0 : -1.0;
+      const Vec3 p = g.centre + f.ground_half * (su * g.u + sv * g.v);
+      for (int c = 0; c < 3; ++c) {
+        g.positions.push_back(float(p[c]));
+        g.normals.push_back(float(n[c]));
+      }
+    }
+    g.triangles = {0, 1, 2, 0, 2, 3};  // counter-clockwise seen from the normal's side
+    grounds.push_back(std::move(g));
+  }
+  return grounds;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -308,7 +379,117 @@ struct Renderer::Impl {
     glDeleteTextures(1, &shadow_texture);
     for (GLuint p : {lit, depth, line}) glDeleteProgram(p);
   }
+
+  // The passes of Renderer::draw, in order.
+  void upload_surfaces(const RenderScene& scene);
+  void shadow_pass(const RenderScene& scene, const Frame& f);
+  void lit_uniforms(const RenderCamera& camera, const RenderSettings& look, const Frame& f,
+                    bool shadows);
+  void lit_pass(const RenderScene& scene, const std::vector<GroundQuad>& grounds, const Frame& f);
+  void line_pass(const RenderScene& scene, const DrawOptions& options, const Frame& f);
+
+  // Uniforms of the lit program (lit_uniforms makes it current).
+  GLint uniform(const char* name) const { return glGetUniformLocation(lit, name); }
+  void vec3(const char* name, const Vec3& v) const {
+    glUniform3f(uniform(name), float(v.x()), float(v.y()), float(v.z()));
+  }
 };
+
+// The surfaces, uploaded once for both passes.
+void Renderer::Impl::upload_surfaces(const RenderScene& scene) {
+  if (!scene.cloth.triangles.empty()) cloth.upload(scene.cloth);
+  while (solids.size() < scene.solids.size()) solids.emplace_back().create();
+  for (std::size_t k = 0; k < scene.solids.size(); ++k) solids[k].upload(scene.solids[k]);
+}
+
+void Renderer::Impl::shadow_pass(const RenderScene& scene, const Frame& f) {
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+  glViewport(0, 0, kShadowSize, kShadowSize);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(depth);
+  glUniformMatrix4fv(glGetUniformLocation(depth, "u_light_matrix"), 1, GL_FALSE,
+                     f.light_matrix.data());
+  if (!scene.cloth.triangles.empty()) cloth.draw_triangles();
+  for (std::size_t k = 0; k < scene.solids.size(); ++k) solids[k].draw_triangles();
+}
+
+void Renderer::Impl::lit_uniforms(const RenderCamera& camera, const RenderSettings& look,
+                                  const Frame& f, bool shadows) {
+  glUseProgram(lit);
+  glUniformMatrix4fv(uniform("u_view_projection"), 1, GL_FALSE, f.view_projection.data());
+  glUniformMatrix4fv(uniform("u_light_matrix"), 1, GL_FALSE, f.light_matrix.data());
+  vec3("u_eye", camera.eye);
+  vec3("u_light_dir", f.light_dir);
+  vec3("u_up", f.up);
+  vec3("u_front", look.front);
+  vec3("u_back", look.back);
+  vec3("u_solid", Vec3(0.55, 0.60, 0.68));
+  vec3("u_background", look.background);
+  glUniform1i(uniform("u_shadows"), shadows ? 1 : 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, shadow_texture);
+  glUniform1i(uniform("u_shadow_map"), 0);
+}
+
+void Renderer::Impl::lit_pass(const RenderScene& scene, const std::vector<GroundQuad>& grounds,
+                              const Frame& f) {
+  // Ground first, pushed back a little so that cloth lying on it wins the depth test.
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.0f, 4.0f);
+  for (const GroundQuad& g : grounds) {
+    glUniform1i(uniform("u_mode"), 3);
+    vec3("u_grid_u", g.u);
+    vec3("u_grid_v", g.v);
+    vec3("u_grid_origin", g.origin);
+    vec3("u_grid_centre", g.centre);
+    glUniform1f(uniform("u_grid_spacing"), float(f.grid_spacing));
+    glUniform1f(uniform("u_fade"), float(f.ground_half));
+    ground.upload(g.positions, g.normals, {}, &g.triangles);
+    ground.draw_triangles();
+  }
+  glPolygonOffset(1.0f, 1.0f);  // surfaces behind the wireframe and the springs
+  glUniform1i(uniform("u_mode"), 2);
+  for (std::size_t k = 0; k < scene.solids.size(); ++k) solids[k].draw_triangles();
+  if (!scene.cloth.triangles.empty()) {
+    glUniform1i(uniform("u_mode"), scene.cloth.colors.empty() ? 0 : 1);
+    cloth.draw_triangles();
+  }
+  glDisable(GL_POLYGON_OFFSET_FILL);
+}
+
+// Lines and dots: the wireframe, springs and pins.
+void Renderer::Impl::line_pass(const RenderScene& scene, const DrawOptions& options,
+                               const Frame& f) {
+  glUseProgram(line);
+  glUniformMatrix4fv(glGetUniformLocation(line, "u_view_projection"), 1, GL_FALSE,
+                     f.view_projection.data());
+  if (options.wireframe && !scene.cloth.triangles.empty()) {
+    glBindVertexArray(cloth.vao);
+    glDisableVertexAttribArray(2);
+    glVertexAttrib3f(2, 0.12f, 0.10f, 0.10f);
+    glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+    glDrawElements(GL_TRIANGLES, cloth.count, GL_UNSIGNED_INT, nullptr);
+    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+  }
+  if (!scene.lines.empty()) {
+    lines.upload(scene.lines, {}, scene.line_colors, nullptr);
+    glDrawArrays(GL_LINES, 0, lines.count);
+  }
+  if (!scene.points.empty()) {
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glUniform1f(glGetUniformLocation(line, "u_point_size"), 7.0f);
+    points.upload(scene.points, {}, {}, nullptr);
+    glDisableVertexAttribArray(2);
+    glVertexAttrib3f(2, 0.10f, 0.25f, 0.95f);
+    glDisable(GL_DEPTH_TEST);  // pins show through the cloth
+    glDrawArrays(GL_POINTS, 0, points.count);
+    glEnable(GL_DEPTH_TEST);
+  }
+  glBindVertexArray(0);
+  glUseProgram(0);
+}
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
@@ -319,66 +500,11 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
   Impl& r = *impl_;
   GLint target_fbo = 0;
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target_fbo);
-  const Vec3 centre = 0.5 * (scene.lo + scene.hi);
-  const double radius = std::max(0.5 * (scene.hi - scene.lo).norm(), 0.05);
-  const Vec3 up = camera.up.normalized();
-  // The key light: above, in front and to one side of the view.
-  Vec3 view_dir = camera.eye - camera.target;
-  view_dir -= view_dir.dot(up) * up;
-  if (view_dir.norm() < 1e-9) view_dir = up.unitOrthogonal();
-  view_dir.normalize();
-  const Vec3 light_dir = (1.2 * up + 0.9 * view_dir + 0.5 * up.cross(view_dir)).normalized();
-
-  // Ground planes: quads large enough to reach the horizon of the picture.
-  const double distance = (camera.eye - centre).norm();
-  const double ground_half = std::max(6.0 * radius, 2.0 * distance);
-  struct GroundQuad {
-    std::vector<float> positions, normals;
-    std::vector<std::int32_t> triangles;
-    Vec3 centre, origin, u, v;  // the quad's centre; the grid's origin (fixed on the plane)
-  };
-  std::vector<GroundQuad> grounds;
-  for (const RenderScene::Plane& plane : scene.planes) {
-    GroundQuad g;
-    const Vec3 n = plane.normal.normalized();
-    g.centre = centre - (centre - plane.point).dot(n) * n;
-    g.origin = plane.point;
-    g.u = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
-    g.v = n.cross(g.u);
-    for (int k = 0; k < 4; ++k) {
-      const double su = (k == 1 || k == 2) ? 1.0 : -1.0, sv = k >= 2 ? 1.0 : -1.0;
-      const Vec3 p = g.centre + ground_half * (su * g.u + sv * g.v);
-      for (int c = 0; c < 3; ++c) {
-        g.positions.push_back(float(p[c]));
-        g.normals.push_back(float(n[c]));
-      }
-    }
-    g.triangles = {0, 1, 2, 0, 2, 3};  // counter-clockwise seen from the normal's side
-    grounds.push_back(std::move(g));
-  }
-
-  // The surfaces, uploaded once for both passes.
-  if (!scene.cloth.triangles.empty()) r.cloth.upload(scene.cloth);
-  while (r.solids.size() < scene.solids.size()) r.solids.emplace_back().create();
-  for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].upload(scene.solids[k]);
-
-  // Shadow pass: an orthographic view from the light over the scene's bounding sphere.
-  const Mat4 light_view = look_at(centre + 3.0 * radius * light_dir, centre,
-                                  std::abs(light_dir.dot(up)) > 0.99 ? up.unitOrthogonal() : up);
-  const Mat4 light_matrix = orthographic(1.2 * radius, 0.01 * radius, 6.0 * radius) * light_view;
+  const Frame f = frame_for(scene, camera, width, height);
+  const std::vector<GroundQuad> grounds = ground_quads(scene, f);
+  r.upload_surfaces(scene);
   const bool shadows = options.shadows && look.shadows;
-  if (shadows) {
-    glBindFramebuffer(GL_FRAMEBUFFER, r.shadow_fbo);
-    glViewport(0, 0, kShadowSize, kShadowSize);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
-    glUseProgram(r.depth);
-    glUniformMatrix4fv(glGetUniformLocation(r.depth, "u_light_matrix"), 1, GL_FALSE,
-                       light_matrix.data());
-    if (!scene.cloth.triangles.empty()) r.cloth.draw_triangles();
-    for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].draw_triangles();
-  }
+  if (shadows) r.shadow_pass(scene, f);
 
   glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target_fbo));
   glViewport(x0, 0, width, height);
@@ -387,86 +513,9 @@ void Renderer::draw(const RenderScene& scene, const RenderCamera& camera,
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
-
-  const double near = std::max(1e-3, 0.02 * radius), far = 4.0 * ground_half + 2.0 * distance;
-  const Mat4 view_projection = perspective(camera.fov, double(width) / double(height), near, far) *
-                               look_at(camera.eye, camera.target, up);
-
-  glUseProgram(r.lit);
-  const auto uniform = [&](const char* name) { return glGetUniformLocation(r.lit, name); };
-  const auto vec3 = [&](const char* name, const Vec3& v) {
-    glUniform3f(uniform(name), float(v.x()), float(v.y()), float(v.z()));
-  };
-  glUniformMatrix4fv(uniform("u_view_projection"), 1, GL_FALSE, view_projection.data());
-  glUniformMatrix4fv(uniform("u_light_matrix"), 1, GL_FALSE, light_matrix.data());
-  vec3("u_eye", camera.eye);
-  vec3("u_light_dir", light_dir);
-  vec3("u_up", up);
-  vec3("u_front", look.front);
-  vec3("u_back", look.back);
-  vec3("u_solid", Vec3(0.55, 0.60, 0.68));
-  vec3("u_background", look.background);
-  glUniform1i(uniform("u_shadows"), shadows ? 1 : 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
-  glUniform1i(uniform("u_shadow_map"), 0);
-
-  // Ground first, pushed back a little so that cloth lying on it wins the depth test.
-  glEnable(GL_POLYGON_OFFSET_FILL);
-  glPolygonOffset(1.0f, 4.0f);
-  // Grid cells of a power of ten near a thirtieth of the viewing distance (10 cm at 3 m), which
-  // stays put while the cloth moves.
-  const double spacing = std::pow(
-      10.0,
-      std::floor(std::log10(std::max((camera.eye - camera.target).norm() / 3.0, 1e-3))) - 1.0);
-  for (const GroundQuad& g : grounds) {
-    glUniform1i(uniform("u_mode"), 3);
-    vec3("u_grid_u", g.u);
-    vec3("u_grid_v", g.v);
-    vec3("u_grid_origin", g.origin);
-    vec3("u_grid_centre", g.centre);
-    glUniform1f(uniform("u_grid_spacing"), float(spacing));
-    glUniform1f(uniform("u_fade"), float(ground_half));
-    r.ground.upload(g.positions, g.normals, {}, &g.triangles);
-    r.ground.draw_triangles();
-  }
-  glPolygonOffset(1.0f, 1.0f);  // surfaces behind the wireframe and the springs
-  glUniform1i(uniform("u_mode"), 2);
-  for (std::size_t k = 0; k < scene.solids.size(); ++k) r.solids[k].draw_triangles();
-  if (!scene.cloth.triangles.empty()) {
-    glUniform1i(uniform("u_mode"), scene.cloth.colors.empty() ? 0 : 1);
-    r.cloth.draw_triangles();
-  }
-  glDisable(GL_POLYGON_OFFSET_FILL);
-
-  // Lines and dots.
-  glUseProgram(r.line);
-  glUniformMatrix4fv(glGetUniformLocation(r.line, "u_view_projection"), 1, GL_FALSE,
-                     view_projection.data());
-  if (options.wireframe && !scene.cloth.triangles.empty()) {
-    glBindVertexArray(r.cloth.vao);
-    glDisableVertexAttribArray(2);
-    glVertexAttrib3f(2, 0.12f, 0.10f, 0.10f);
-    glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-    glDrawElements(GL_TRIANGLES, r.cloth.count, GL_UNSIGNED_INT, nullptr);
-    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-  }
-  if (!scene.lines.empty()) {
-    r.lines.upload(scene.lines, {}, scene.line_colors, nullptr);
-    glDrawArrays(GL_LINES, 0, r.lines.count);
-  }
-  if (!scene.points.empty()) {
-    glEnable(GL_PROGRAM_POINT_SIZE);
-    glUniform1f(glGetUniformLocation(r.line, "u_point_size"), 7.0f);
-    r.points.upload(scene.points, {}, {}, nullptr);
-    glDisableVertexAttribArray(2);
-    glVertexAttrib3f(2, 0.10f, 0.25f, 0.95f);
-    glDisable(GL_DEPTH_TEST);  // pins show through the cloth
-    glDrawArrays(GL_POINTS, 0, r.points.count);
-    glEnable(GL_DEPTH_TEST);
-  }
-  glBindVertexArray(0);
-  glUseProgram(0);
+  r.lit_uniforms(camera, look, f, shadows);
+  r.lit_pass(scene, grounds, f);
+  r.line_pass(scene, options, f);
 }
 
 }  // namespace drape
