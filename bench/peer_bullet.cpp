@@ -239,97 +239,118 @@ std::vector<int> parse_list(const char* text) {
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::vector<int> grids = {70, 128, 256};
   int repeats = 3;
   double seconds = 3.0;
-  const auto usage = [](const char* what) {
-    std::fprintf(stderr,
-                 "drape_peer_bench: %s\nusage: drape_peer_bench [--grids 70,128,256] [--repeats "
-                 "3] [--seconds 3]\n",
-                 what);
-    return 2;
-  };
+};
+
+int usage(const char* what) {
+  std::fprintf(stderr,
+               "drape_peer_bench: %s\nusage: drape_peer_bench [--grids 70,128,256] [--repeats "
+               "3] [--seconds 3]\n",
+               what);
+  return 2;
+}
+
+// 0, or usage()'s exit status when the arguments are wrong.
+int parse_options(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; i += 2) {
     if (i + 1 >= argc) return usage("an option without its value");
     if (!std::strcmp(argv[i], "--grids"))
-      grids = parse_list(argv[i + 1]);
+      o.grids = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeats"))
-      repeats = std::atoi(argv[i + 1]);
+      o.repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seconds"))
-      seconds = std::atof(argv[i + 1]);
+      o.seconds = std::atof(argv[i + 1]);
     else
       return usage("unknown option");
   }
-  if (grids.empty() || *std::min_element(grids.begin(), grids.end()) < 2 ||
-      *std::max_element(grids.begin(), grids.end()) > 1024)
+  if (o.grids.empty() || *std::min_element(o.grids.begin(), o.grids.end()) < 2 ||
+      *std::max_element(o.grids.begin(), o.grids.end()) > 1024)
     return usage("--grids: sizes from 2 to 1024");
-  if (repeats < 1 || repeats > 100) return usage("--repeats: from 1 to 100");
-  if (!(seconds > 0.0 && seconds <= 60.0)) return usage("--seconds: more than 0, at most 60");
-  const int frames = std::max(1, int(std::lround(seconds * kFps)));
-  const BulletSettings bullet_default{"default: 1 iteration, 1 step/frame, voxel 0.25 m", 1, 1,
-                                      0.25};
-  const BulletSettings bullet_tuned{"10 iterations, 4 steps/frame, voxel 0.025 m", 10, 4, 0.025};
+  if (o.repeats < 1 || o.repeats > 100) return usage("--repeats: from 1 to 100");
+  if (!(o.seconds > 0.0 && o.seconds <= 60.0)) return usage("--seconds: more than 0, at most 60");
+  return 0;
+}
+
+void print_header(const Options& o) {
   std::printf(
       "Peer benchmark: 1 m cloth, 0.2 kg/m^2, two corners pinned, over a sphere r = 0.3 m, "
       "60 Hz, %g s; ms/frame = median of %d runs after a %d-frame warm-up; strain of structural "
       "links "
       "at the end.\n\n",
-      seconds, repeats, kWarmupFrames);
+      o.seconds, o.repeats, kWarmupFrames);
   std::printf(
       "| grid | engine | settings | ms/frame | particles | links/springs | max strain | "
       "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (int n : grids) {
-    // Each solver at settings found to keep the structural links within 2 % with no particle
-    // inside the sphere (bench/results/peer-dev-2core.md). The strain peaks at the pinned
-    // corners, where a finite stiffness meets a point load: it grows with the grid, so the
-    // force-based solvers' stretch modulus does too (10, 20, 40 kN/m at 70, 128, 256), the
-    // implicit solver with its step shrinking as 1 / n beyond 70 (one step at 20 kN/m blows up
-    // at 128 when the cloth lands, two at 40 kN/m at 256), symplectic Euler within its stability
-    // limit (dt ~ h / sqrt(k)). XPBD is inextensible with tethers, one sweep per substep, the
-    // substeps growing with the grid as Gauss-Seidel needs more sweeps on longer chains.
-    const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
-    const int stiffening = (n + 69) / 70;
-    const std::string stretch = std::to_string(10000 * stiffening);
-    const int symplectic_substeps = int(std::ceil(6.0 * std::sqrt(double(stiffening)) * scaled));
-    const int xpbd_substeps = int(std::lround(60.0 * n / 70.0));
-    const std::vector<DrapeSettings> drape_cases = {
-        {"implicit-euler", std::max(1, n / 64), 1, stretch.c_str()},
-        {"xpbd", xpbd_substeps, 1, "inf", true},
-        {"symplectic-euler", symplectic_substeps, 1, stretch.c_str(), false,
-         n > 128 ? "not run: its stability limit needs over 2 000 substeps per frame here, "
-                   "several seconds a frame"
-                 : nullptr},
-    };
-    std::vector<Result> rows = {run_bullet(n, bullet_default, frames, repeats),
-                                run_bullet(n, bullet_tuned, frames, repeats)};
-    for (const DrapeSettings& d : drape_cases)
-      rows.push_back(run_drape(n, d, frames, repeats, seconds));
-    for (const Result& r : rows) {
-      if (!r.skipped.empty()) {
-        std::printf("| %d² | %s | %s | – | – | – | %s | – | – | – | – |\n", n, r.name.c_str(),
-                    r.settings.c_str(), r.skipped.c_str());
-        continue;
-      }
-      if (r.failed) {
-        std::printf("| %d² | %s | %s | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
-                    r.settings.c_str());
-        continue;
-      }
-      const auto ratio = [&](const Result& base) {
-        return base.failed ? std::string("–") : std::to_string(r.ms / base.ms).substr(0, 5);
-      };
-      // Strains past 10 (a link 11 times its length) read better in three figures.
-      char strain[64];
-      std::snprintf(strain, sizeof strain, r.max_strain > 10.0 ? "%.3g" : "%.3f", r.max_strain);
-      std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %s | %.4f | %zu | %s | %s |\n", n,
-                  r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, strain,
-                  r.mean_strain, r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
-      std::fflush(stdout);
-    }
+}
+
+// One row of the table; `rows` holds the two Bullet rows first, for the ratios.
+void print_row(int n, const Result& r, const std::vector<Result>& rows) {
+  if (!r.skipped.empty()) {
+    std::printf("| %d² | %s | %s | – | – | – | %s | – | – | – | – |\n", n, r.name.c_str(),
+                r.settings.c_str(), r.skipped.c_str());
+    return;
   }
+  if (r.failed) {
+    std::printf("| %d² | %s | %s | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
+                r.settings.c_str());
+    return;
+  }
+  const auto ratio = [&](const Result& base) {
+    return base.failed ? std::string("–") : std::to_string(r.ms / base.ms).substr(0, 5);
+  };
+  // Strains past 10 (a link 11 times its length) read better in three figures.
+  char strain[64];
+  std::snprintf(strain, sizeof strain, r.max_strain > 10.0 ? "%.3g" : "%.3f", r.max_strain);
+  std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %s | %.4f | %zu | %s | %s |\n", n,
+              r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, strain, r.mean_strain,
+              r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
+  std::fflush(stdout);
+}
+
+// Both Bullet rows and the three drape solvers on an n x n grid.
+void run_grid(int n, const Options& o, int frames) {
+  const BulletSettings bullet_default{"default: 1 iteration, 1 step/frame, voxel 0.25 m", 1, 1,
+                                      0.25};
+  const BulletSettings bullet_tuned{"10 iterations, 4 steps/frame, voxel 0.025 m", 10, 4, 0.025};
+  // Each solver at settings found to keep the structural links within 2 % with no particle
+  // inside the sphere (bench/results/peer-dev-2core.md). The strain peaks at the pinned
+  // corners, where a finite stiffness meets a point load: it grows with the grid, so the
+  // force-based solvers' stretch modulus does too (10, 20, 40 kN/m at 70, 128, 256), the
+  // implicit solver with its step shrinking as 1 / n beyond 70 (one step at 20 kN/m blows up
+  // at 128 when the cloth lands, two at 40 kN/m at 256), symplectic Euler within its stability
+  // limit (dt ~ h / sqrt(k)). XPBD is inextensible with tethers, one sweep per substep, the
+  // substeps growing with the grid as Gauss-Seidel needs more sweeps on longer chains.
+  const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
+  const int stiffening = (n + 69) / 70;
+  const std::string stretch = std::to_string(10000 * stiffening);
+  const int symplectic_substeps = int(std::ceil(6.0 * std::sqrt(double(stiffening)) * scaled));
+  const int xpbd_substeps = int(std::lround(60.0 * n / 70.0));
+  const std::vector<DrapeSettings> drape_cases = {
+      {"implicit-euler", std::max(1, n / 64), 1, stretch.c_str()},
+      {"xpbd", xpbd_substeps, 1, "inf", true},
+      {"symplectic-euler", symplectic_substeps, 1, stretch.c_str(), false,
+       n > 128 ? "not run: its stability limit needs over 2 000 substeps per frame here, "
+                 "several seconds a frame"
+               : nullptr},
+  };
+  std::vector<Result> rows = {run_bullet(n, bullet_default, frames, o.repeats),
+                              run_bullet(n, bullet_tuned, frames, o.repeats)};
+  for (const DrapeSettings& d : drape_cases)
+    rows.push_back(run_drape(n, d, frames, o.repeats, o.seconds));
+  for (const Result& r : rows) print_row(n, r, rows);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int status = parse_options(argc, argv, o)) return status;
+  const int frames = std::max(1, int(std::lround(o.seconds * kFps)));
+  print_header(o);
+  for (int n : o.grids) run_grid(n, o, frames);
   return 0;
 }
