@@ -84,6 +84,7 @@ add_library(drape
   src/sim/simulation.cpp
   src/sim/interaction.cpp
   src/sim/stats.cpp
+  src/sim/checkpoint.cpp
   ${DRAPE_ASSETS_CPP})
 add_library(drape::drape ALIAS drape)
 target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
@@ -106,7 +107,7 @@ target_include_directories(drape_render PUBLIC ${CMAKE_SOURCE_DIR}/include
 target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY fmt::fmt)
 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
-               apps/drape/render_commands.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
+               apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
                apps/drape/viewer_input.cpp apps/drape/viewer_panels.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
 target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt

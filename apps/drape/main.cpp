@@ -5,6 +5,7 @@
 #include "lab_commands.h"
 #include "progress.h"
 #include "render_commands.h"
+#include "run_command.h"
 #include "viewer.h"
 
 #include <fmt/format.h>
@@ -31,26 +32,6 @@ extern "C" const char* __lsan_default_suppressions() {
 #endif
 
 namespace {
-
-constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
-
-int exit_code(ErrorKind kind) {
-  switch (kind) {
-    case ErrorKind::kInput:
-      return kExitInput;
-    case ErrorKind::kIo:
-      return kExitIo;
-    case ErrorKind::kBlowUp:
-      return kExitBlowUp;
-  }
-  return 1;
-}
-
-std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
-  std::vector<Override> out;
-  for (const std::string& s : sets) out.push_back(parse_override(s));
-  return out;
-}
 
 bool is_drape_output(const fs::path& p) {
   const std::string name = p.filename().string();
@@ -98,166 +79,6 @@ void cli::prepare_pictures(const fs::path& dir) {
 }
 
 namespace {
-
-using cli::prepare_output;
-
-struct RunOptions {
-  std::string scene = kDefaultScene;
-  std::string out;
-  int frames = 0;
-  std::vector<std::string> sets;
-  bool force = false;
-  bool quiet = false;
-  bool render = false;  // every written frame as a picture, and a video
-};
-
-fs::path output_dir(const RunOptions& o, const Settings& settings) {
-  return !o.out.empty()                 ? fs::path(o.out)
-         : !settings.output.dir.empty() ? fs::path(settings.output.dir)
-                                        : fs::path("out") / settings.name;
-}
-
-// run.toml: what `drape render` needs to rebuild the run's scene later.
-void write_record(const RunOptions& o, const Settings& settings, int frames, const fs::path& dir) {
-  RunRecord record;
-  record.scene = settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string();
-  record.sets = o.sets;
-  record.frames = frames;
-  record.every = settings.output.every;
-  record.fps = settings.simulation.fps;
-  write_run_record((dir / "run.toml").string(), record);
-}
-
-bool logs_tears(const Settings& settings) {
-  return settings.tearing.enabled || !settings.cuts.empty();
-}
-
-// The files a run writes frame by frame: OBJ frames, pictures, stats.csv and tears.csv.
-class FrameWriter {
- public:
-  FrameWriter(const RunOptions& o, const Settings& settings, const Simulation& sim,
-              const fs::path& dir)
-      : sim_(sim),
-        dir_(dir),
-        obj_(settings.output.obj),
-        every_(settings.output.every),
-        pictures_(o.render ? pictures(settings, sim, dir) : nullptr),
-        stats_((dir / "stats.csv").string()),
-        tears_(logs_tears(settings) ? std::make_unique<TearWriter>((dir / "tears.csv").string())
-                                    : nullptr) {}
-
-  // Writes frame f and returns its statistics (computed once: they cost a pass over springs).
-  FrameStats write(int f) {
-    if (obj_ && f % every_ == 0)
-      write_obj((dir_ / frame_file_name(f)).string(), sim_.model(), sim_.state());
-    if (pictures_ && f % every_ == 0)
-      write_png_rgb((dir_ / "render" / picture_file_name(f)).string(), pictures_->render(sim_));
-    const FrameStats frame_stats = sim_.stats();
-    stats_.write(frame_stats);
-    if (tears_) tears_->write(sim_.tears());
-    return frame_stats;
-  }
-  bool has_pictures() const { return pictures_ != nullptr; }
-
- private:
-  static std::unique_ptr<cli::FrameRenderer> pictures(const Settings& settings,
-                                                      const Simulation& sim, const fs::path& dir) {
-    cli::prepare_pictures(dir / "render");
-    return std::make_unique<cli::FrameRenderer>(settings, sim, settings.render.width,
-                                                settings.render.height);
-  }
-
-  const Simulation& sim_;
-  fs::path dir_;
-  bool obj_;
-  int every_;
-  std::unique_ptr<cli::FrameRenderer> pictures_;
-  StatsWriter stats_;
-  std::unique_ptr<TearWriter> tears_;
-};
-
-// What the summary reports over all the frames stepped.
-struct RunTotals {
-  double step_ms = 0.0;
-  int done = 0;  // frames complete
-  std::size_t worst_penetrations = 0, worst_intersections = 0;
-};
-
-void step_frames(Simulation& sim, int frames, FrameWriter& writer, cli::Progress& progress,
-                 RunTotals& totals) {
-  for (int f = 1; f <= frames; ++f) {
-    sim.advance_frame();
-    const FrameStats stats = writer.write(f);
-    totals.step_ms += stats.step_ms;
-    totals.worst_penetrations = std::max(totals.worst_penetrations, stats.collider_penetrations);
-    totals.worst_intersections = std::max(totals.worst_intersections, stats.self_intersections);
-    totals.done = f;
-    progress.update(f);
-  }
-}
-
-void print_summary(const Settings& settings, const Simulation& sim, const FrameStats& last,
-                   const RunTotals& totals, int frames, double wall, const fs::path& dir,
-                   bool pictures, bool video) {
-  const bool tearing = logs_tears(settings);
-  fmt::print("  frames:          {} ({:.3g} s simulated)\n", frames, last.time);
-  fmt::print("  wall time:       {:.2f} s ({:.2f} ms/frame stepping, {:.2f} ms/frame in all)\n",
-             wall, totals.step_ms / frames, 1e3 * wall / frames);
-  fmt::print("  broken springs:  {}\n", last.broken_springs);
-  if (tearing)
-    fmt::print("  edges torn:      {} ({} piece{})\n", sim.tears().size(), last.pieces,
-               last.pieces == 1 ? "" : "s");
-  fmt::print("  penetrations:    {} at the end, {} at worst (particles inside a collider)\n",
-             last.collider_penetrations, totals.worst_penetrations);
-  fmt::print("  self-intersect.: {} at the end, {} at worst (crossing triangle pairs{})\n",
-             last.self_intersections, totals.worst_intersections,
-             settings.collision.self ? "" : "; self-collision is off");
-  fmt::print("  max strain:      {:.4f}\n", last.max_strain);
-  fmt::print("  output:          {}/ ({}stats.csv{}, run.toml{})\n", dir.string(),
-             settings.output.obj ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "",
-             fs::exists(dir / "preview.png") ? ", preview.png" : "");
-  if (pictures)
-    fmt::print("  pictures:        {}/render/frame_NNNN.png{}\n", dir.string(),
-               video ? fmt::format(", {}/video.mp4", dir.string()) : "");
-}
-
-int run(const RunOptions& o) {
-  Settings settings = load_scene(o.scene, parse_overrides(o.sets));
-  const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
-  const fs::path dir = output_dir(o, settings);
-  Simulation sim(settings);  // validates the model before anything is written
-  prepare_output(dir, o.force);
-  if (!o.quiet)
-    fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
-               settings.name, settings.source, sim.model().particle_count,
-               sim.model().springs.size(), frames, settings.simulation.fps, sim.dt(),
-               settings.simulation.solver);
-  write_record(o, settings, frames, dir);
-  FrameWriter writer(o, settings, sim, dir);
-  writer.write(0);
-  cli::Progress progress(frames, !o.quiet);
-  const auto begin = std::chrono::steady_clock::now();
-  RunTotals totals;
-  try {
-    step_frames(sim, frames, writer, progress, totals);
-  } catch (const Error& e) {
-    progress.finish();
-    fmt::print(stderr, "drape: error: {}\n", e.what());
-    fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", totals.done, dir.string());
-    return exit_code(e.kind());
-  }
-  progress.finish();
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  const FrameStats last = sim.stats();
-  cli::write_preview(settings, sim, dir / "preview.png");
-  const bool video =
-      writer.has_pictures() && frames > 1 &&
-      cli::encode_video(dir, double(settings.simulation.fps) / double(settings.output.every));
-  if (!o.quiet)
-    print_summary(settings, sim, last, totals, frames, wall, dir, writer.has_pictures(), video);
-  return 0;
-}
 
 int list_scenes() {
   std::size_t width = 0;
@@ -334,7 +155,7 @@ struct InfoOptions {
 };
 
 int info(const InfoOptions& o) {
-  const Settings s = load_scene(o.scene, parse_overrides(o.sets));
+  const Settings s = load_scene(o.scene, cli::parse_overrides(o.sets));
   const Simulation sim(s);
   const Model& m = sim.model();
   std::size_t by_kind[3] = {0, 0, 0};
@@ -367,7 +188,7 @@ int info(const InfoOptions& o) {
   return 0;
 }
 
-CLI::App* add_run(CLI::App& app, RunOptions& run_opts) {
+CLI::App* add_run(CLI::App& app, cli::RunOptions& run_opts) {
   CLI::App* run_cmd = app.add_subcommand("run", "run a scene and write OBJ frames and stats.csv");
   run_cmd->add_option("scene", run_opts.scene, "scene file or built-in name (default: drape)");
   run_cmd->add_option("--out,-o", run_opts.out,
@@ -381,6 +202,13 @@ CLI::App* add_run(CLI::App& app, RunOptions& run_opts) {
   run_cmd->add_flag("--render,-r", run_opts.render,
                     "also render every written frame to render/frame_NNNN.png and, with "
                     "ffmpeg, video.mp4");
+  run_cmd
+      ->add_option("--checkpoint-every", run_opts.checkpoint_every,
+                   "write checkpoint.bin every K frames, for --resume (0: never; default 30)")
+      ->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--resume", run_opts.resume,
+                      "continue the killed run in DIR from its last checkpoint (nothing else may "
+                      "be given)");
   return run_cmd;
 }
 
@@ -482,7 +310,7 @@ std::pair<CLI::App*, CLI::App*> add_lab(CLI::App& app, cli::CantileverOptions& c
 
 // Every subcommand's options, filled in as CLI11 parses, and the subcommand they belong to.
 struct Commands {
-  RunOptions run;
+  cli::RunOptions run;
   cli::RenderOptions render;
   cli::ViewOptions view;
   InfoOptions info;
@@ -507,7 +335,7 @@ void add_commands(CLI::App& app, Commands& c) {
 }
 
 int run_command(const Commands& c) {
-  if (*c.run_cmd) return run(c.run);
+  if (*c.run_cmd) return cli::run(c.run);
   if (*c.render_cmd) return cli::render_folder(c.render);
   if (*c.view_cmd) return cli::view(c.view);
   if (*c.scenes_cmd) return list_scenes();
@@ -531,13 +359,13 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : kExitInput;
+    return code == 0 ? 0 : cli::exit_code(ErrorKind::kInput);
   }
   try {
     return run_command(commands);
   } catch (const Error& e) {
     fmt::print(stderr, "drape: error: {}\n", e.what());
-    return exit_code(e.kind());
+    return cli::exit_code(e.kind());
   } catch (const std::exception& e) {
     fmt::print(stderr, "drape: error: {}\n", e.what());
     return 1;

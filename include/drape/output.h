@@ -25,6 +25,10 @@ bool triangle_intact(const Model& model, const State& state, std::size_t t);
 class CsvFile {
  public:
   CsvFile(const std::string& path, const char* header);
+  // Continues an existing file, as a resumed run does: the rows whose `column` (a frame number)
+  // is above `last_frame` are dropped (a killed run may have written past its checkpoint), the
+  // rest kept, and new rows appended. A missing file is started anew.
+  CsvFile(const std::string& path, const char* header, int column, int last_frame);
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
@@ -40,6 +44,7 @@ class CsvFile {
 class StatsWriter {
  public:
   explicit StatsWriter(const std::string& path) : csv_(path, header()) {}
+  StatsWriter(const std::string& path, int last_frame) : csv_(path, header(), 0, last_frame) {}
   void write(const FrameStats& s);
   static const char* header();
 
@@ -51,6 +56,9 @@ class StatsWriter {
 class TearWriter {
  public:
   explicit TearWriter(const std::string& path) : csv_(path, header()) {}
+  // Continues a resumed run's file: `tears` rows (those of frames up to `last_frame`) are in it.
+  TearWriter(const std::string& path, int last_frame, std::size_t tears)
+      : csv_(path, header(), 1, last_frame), written_(tears) {}
   void write(const std::vector<TearEvent>& tears);  // the rows not written yet
   static const char* header();
 

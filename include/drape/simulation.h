@@ -31,7 +31,6 @@ struct FrameStats {
   double step_ms = 0.0;             // wall time of the frame's steps
 };
 
-
 // The substeps that keep a grid scene's explicit stability margin when its grid becomes
 // n x n: with stiffness per width, k stays and m shrinks with the spacing squared, so the
 // stable dt ~ sqrt(m / k) shrinks like the spacing. (The scene's substeps for a mesh cloth.)
@@ -44,6 +43,7 @@ class Splitter;
 class ProgressiveTearing;
 class ColliderSet;
 class SelfCollision;
+class BinaryReader;
 }  // namespace detail
 
 class Simulation {
@@ -92,6 +92,17 @@ class Simulation {
   // triangles, or -1; `hit` receives the point.
   std::int32_t pick(const Vec3& origin, const Vec3& dir, Vec3* hit = nullptr) const;
 
+  // Checkpoints, for runs that resume (drape run --resume). `identity` names the run (its
+  // scene and overrides); a checkpoint is refused unless read with the same identity into a
+  // simulation of the same settings. Writing is atomic (path.part, then renamed) and also drops
+  // the caches a step keeps only for speed (self-collision candidates, collider clearances), so
+  // that this run and one resumed from the checkpoint go on with the same bits. Reading replays
+  // the cuts and tears on the model, then takes the state, clock, kinematics and what the
+  // solver and tearing carry from step to step. Both throw Error: kIo for a file that cannot be
+  // written or read, kInput for a corrupt, truncated or foreign checkpoint.
+  void write_checkpoint(const std::string& path, const std::string& identity);
+  void read_checkpoint(const std::string& path, const std::string& identity);
+
   // Every edge torn or cut so far, in order.
   const std::vector<TearEvent>& tears() const { return tears_; }
   // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
@@ -124,6 +135,18 @@ class Simulation {
   // particles changed from `held_before`: the model's clamped bending, the step context's
   // tables, the solver's (colours, tethers) and, for a new topology, self-collision's.
   void rebake(const std::vector<std::int32_t>& held_before, bool topology);
+  void forget_caches();  // see write_checkpoint
+  void replay_cuts(detail::BinaryReader& in);
+  std::size_t baked_particles_ = 0;  // particles before any tear
+
+  // One call of apply_cuts that changed the mesh, kept so a checkpoint can replay it.
+  struct CutBatch {
+    std::vector<std::int32_t> slots;
+    std::vector<double> loads;
+    double time = 0.0;
+    int frame = 0;
+  };
+  std::vector<CutBatch> cut_log_;
 
   Settings settings_;
   Kinematics kinematics_;  // pins, motions and the grab: run-time, filled by build_model

@@ -139,6 +139,11 @@ class ColliderSet {
 
   // The step from t0 to t1: poses at both ends.
   void begin_step(double t0, double t1);
+  // Forgets the clearances cached per particle (a speed-up whose bits depend on the run's
+  // history): a checkpoint starts the run afresh from what it holds.
+  void forget_clearances() {
+    for (auto& c : clearance_) c.clear();
+  }
   // At the end pose of the step.
   ContactQuery query(std::size_t c, const Vec3& x) const;
   // True when the point is surely outside collider c's offset surface at the end pose (beyond

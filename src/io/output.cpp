@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 namespace drape {
 
@@ -92,6 +94,45 @@ CsvFile::CsvFile(const std::string& path, const char* header) : path_(path) {
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
   fmt::print(file_, "{}\n", header);
   flush();
+}
+
+CsvFile::CsvFile(const std::string& path, const char* header, int column, int last_frame)
+    : path_(path) {
+  std::ifstream in(path);
+  std::string kept = std::string(header) + "\n", line;
+  if (in && std::getline(in, line)) {
+    if (line != header)
+      throw Error(ErrorKind::kIo, fmt::format("{}: not the file this run wrote (its header is "
+                                              "'{}'); move it away to resume",
+                                              path, line));
+    while (std::getline(in, line)) {
+      std::size_t at = 0;  // where field `column` starts
+      for (int c = 0; c < column && at < line.size(); ++c) {
+        const std::size_t comma = line.find(',', at);
+        at = comma == std::string::npos ? line.size() : comma + 1;
+      }
+      if (at >= line.size()) break;
+      char* end = nullptr;
+      const long frame = std::strtol(line.c_str() + at, &end, 10);
+      if (end == line.c_str() + at || frame > last_frame) break;  // a cut-off or later row
+      kept += line + "\n";
+    }
+  }
+  in.close();
+  // The kept rows go to a new file renamed over the old one, so a kill here loses nothing.
+  const std::string part = path + ".part";
+  std::FILE* f = std::fopen(part.c_str(), "wb");
+  const bool wrote = f && std::fputs(kept.c_str(), f) >= 0;
+  const bool closed = f && std::fclose(f) == 0;
+  std::error_code ec;
+  if (wrote && closed) std::filesystem::rename(part, path, ec);
+  if (!wrote || !closed || ec) {
+    std::filesystem::remove(part, ec);
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot rewrite for the resumed run", path));
+  }
+  file_ = std::fopen(path.c_str(), "ab");
+  if (!file_)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
 }
 
 CsvFile::~CsvFile() {

@@ -60,6 +60,7 @@ Simulation::Simulation(Settings settings)
     self_ = std::make_unique<detail::SelfCollision>(model_, settings_.collision);
   solver_->prepare(model_, kinematics_, *context_);
   driven_.assign(model_.particle_count, 0);
+  baked_particles_ = model_.particle_count;
   init_velocities();
   init_tearing();
   energy_limit_ = detail::blow_up_energy(settings_, model_, kinematics_, kGrabSpeed);
@@ -207,6 +208,7 @@ void Simulation::apply_cuts(const std::vector<std::int32_t>& slots,
                             const std::vector<double>& loads) {
   if (!splitter_->cut(model_, state_, kinematics_, slots, loads, state_.time, frame_ + 1, tears_))
     return;
+  cut_log_.push_back({slots, loads, state_.time, frame_ + 1});
   rebake(kinematics_.pinned, true);  // a split particle's copies are held as it was
 }
 

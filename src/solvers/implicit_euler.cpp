@@ -375,4 +375,18 @@ void ImplicitEuler::add_friction(const Model& m, const State& s) {
   }
 }
 
+// The contact state a step leaves for the next: the normal impulse (the friction bound of the
+// next step) and what the contact was, per particle.
+void ImplicitEuler::save(detail::BinaryWriter& out) const {
+  for (const auto* v : {&contact_friction_, &contact_static_, &target_, &impulse_, &friction_})
+    out.put(*v);
+  out.put(surface_velocity_);
+}
+
+void ImplicitEuler::load(detail::BinaryReader& in) {
+  for (auto* v : {&contact_friction_, &contact_static_, &target_, &impulse_, &friction_})
+    in.get(*v);
+  in.get(surface_velocity_);
+}
+
 }  // namespace drape

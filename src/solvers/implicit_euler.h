@@ -14,6 +14,8 @@ class ImplicitEuler final : public Solver {
       : cg_tolerance_(options.cg_tolerance), cg_max_iterations_(options.cg_max_iterations) {}
   void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) override;
   void advance(const Model& model, State& state, StepContext& ctx) override;
+  void save(detail::BinaryWriter& out) const override;
+  void load(detail::BinaryReader& in) override;
 
  private:
   void assemble(const Model& m, const State& s, StepContext& ctx);

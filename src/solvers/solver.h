@@ -8,6 +8,8 @@
 #include <drape/settings.h>
 #include <drape/state.h>
 
+#include "io/binary.h"
+
 #include <memory>
 #include <span>
 #include <string_view>
@@ -138,6 +140,10 @@ class Solver {
     (void)ctx;
   }
   virtual void advance(const Model& model, State& state, StepContext& ctx) = 0;
+  // What the solver carries from one step to the next beyond the state and the context's forces
+  // (none for most), for checkpoints; load runs after prepare.
+  virtual void save(detail::BinaryWriter& out) const { (void)out; }
+  virtual void load(detail::BinaryReader& in) { (void)in; }
   // Fills ctx.f*, spring_length and spring_tension for the current state (pin reactions, when
   // the last step left none). Force-based solvers evaluate the springs; XPBD reports its
   // constraint forces, which also covers inextensible (zero-compliance) constraints.

@@ -211,4 +211,18 @@ void ProgressiveTearing::take_most_overloaded(std::vector<std::int32_t>& slots,
   }
 }
 
+void ProgressiveTearing::save(BinaryWriter& out) const {
+  out.put(damage_);
+  out.put(sigma1_of_);
+  out.put(stamp_of_);
+  out.put(stamp_);
+}
+
+void ProgressiveTearing::load(BinaryReader& in) {
+  in.get(damage_, damage_.size(), "the tearing damage");
+  in.get(sigma1_of_, sigma1_of_.size(), "the tearing stresses");
+  in.get(stamp_of_, stamp_of_.size(), "the tearing stamps");
+  in.get(stamp_);
+}
+
 }  // namespace drape::detail

@@ -20,6 +20,7 @@
 #include <drape/settings.h>
 #include <drape/state.h>
 
+#include "io/binary.h"
 #include "tearing/split.h"
 
 #include <vector>
@@ -32,6 +33,9 @@ class ProgressiveTearing {
   // The slots to cut this step, most overloaded first, and their loads (N/m).
   void select(const Model& model, const State& state, const Splitter& splitter, double dt,
               std::vector<std::int32_t>& slots, std::vector<double>& loads);
+  // What carries from step to step (damage, the stress that tore each edge), for checkpoints.
+  void save(BinaryWriter& out) const;
+  void load(BinaryReader& in);
 
  private:
   // Where a particle's principal stress passes the strength across it.

@@ -1,0 +1,250 @@
+// `drape run`: the scene stepped frame by frame, each frame written as it is done (OBJ,
+// pictures, stats.csv, tears.csv), a checkpoint every K frames; `--resume DIR` rebuilds the
+// run from DIR/run.toml, takes DIR/checkpoint.bin and goes on, so that the folder ends as an
+// uninterrupted run's would (tested by killing a run and comparing every file).
+#include "run_command.h"
+
+#include <drape/drape.h>
+
+#include "lab_commands.h"
+#include "progress.h"
+#include "render_commands.h"
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+namespace fs = std::filesystem;
+
+namespace drape::cli {
+
+constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
+
+int exit_code(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kInput:
+      return kExitInput;
+    case ErrorKind::kIo:
+      return kExitIo;
+    case ErrorKind::kBlowUp:
+      return kExitBlowUp;
+  }
+  return 1;
+}
+
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const std::string& s : sets) out.push_back(parse_override(s));
+  return out;
+}
+
+namespace {
+
+constexpr const char* kCheckpoint = "checkpoint.bin";
+
+// What a checkpoint must match: the scene and its overrides, as run.toml records them.
+std::string run_identity(const std::string& scene, const std::vector<std::string>& sets) {
+  std::string id = scene;
+  for (const std::string& s : sets) id += " --set " + s;
+  return id;
+}
+
+fs::path output_dir(const RunOptions& o, const Settings& settings) {
+  return !o.out.empty()                 ? fs::path(o.out)
+         : !settings.output.dir.empty() ? fs::path(settings.output.dir)
+                                        : fs::path("out") / settings.name;
+}
+
+// run.toml: what `drape render` needs to rebuild the run's scene later.
+void write_record(const RunOptions& o, const Settings& settings, int frames, const fs::path& dir) {
+  RunRecord record;
+  record.scene = settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string();
+  record.sets = o.sets;
+  record.frames = frames;
+  record.every = settings.output.every;
+  record.fps = settings.simulation.fps;
+  write_run_record((dir / "run.toml").string(), record);
+}
+
+bool logs_tears(const Settings& settings) {
+  return settings.tearing.enabled || !settings.cuts.empty();
+}
+
+// The files a run writes frame by frame: OBJ frames, pictures, stats.csv and tears.csv. A
+// resumed run (`resumed_at` >= 0) keeps the CSV rows up to its checkpoint's frame.
+class FrameWriter {
+ public:
+  FrameWriter(const RunOptions& o, const Settings& settings, const Simulation& sim,
+              const fs::path& dir, int resumed_at = -1)
+      : sim_(sim),
+        dir_(dir),
+        obj_(settings.output.obj),
+        every_(settings.output.every),
+        pictures_(o.render ? pictures(settings, sim, dir) : nullptr),
+        stats_(resumed_at < 0 ? StatsWriter((dir / "stats.csv").string())
+                              : StatsWriter((dir / "stats.csv").string(), resumed_at)),
+        tears_(!logs_tears(settings) ? nullptr
+               : resumed_at < 0      ? std::make_unique<TearWriter>((dir / "tears.csv").string())
+                                     : std::make_unique<TearWriter>((dir / "tears.csv").string(),
+                                                               resumed_at, sim.tears().size())) {}
+
+  // Writes frame f and returns its statistics (computed once: they cost a pass over springs).
+  FrameStats write(int f) {
+    if (obj_ && f % every_ == 0)
+      write_obj((dir_ / frame_file_name(f)).string(), sim_.model(), sim_.state());
+    if (pictures_ && f % every_ == 0)
+      write_png_rgb((dir_ / "render" / picture_file_name(f)).string(), pictures_->render(sim_));
+    const FrameStats frame_stats = sim_.stats();
+    stats_.write(frame_stats);
+    if (tears_) tears_->write(sim_.tears());
+    return frame_stats;
+  }
+  bool has_pictures() const { return pictures_ != nullptr; }
+
+ private:
+  static std::unique_ptr<cli::FrameRenderer> pictures(const Settings& settings,
+                                                      const Simulation& sim, const fs::path& dir) {
+    cli::prepare_pictures(dir / "render");
+    return std::make_unique<cli::FrameRenderer>(settings, sim, settings.render.width,
+                                                settings.render.height);
+  }
+
+  const Simulation& sim_;
+  fs::path dir_;
+  bool obj_;
+  int every_;
+  std::unique_ptr<cli::FrameRenderer> pictures_;
+  StatsWriter stats_;
+  std::unique_ptr<TearWriter> tears_;
+};
+
+// What the summary reports over all the frames stepped.
+struct RunTotals {
+  double step_ms = 0.0;
+  int done = 0;  // frames complete
+  std::size_t worst_penetrations = 0, worst_intersections = 0;
+};
+
+// Frames first .. frames, a checkpoint after every `every`-th (once the frame is written).
+void step_frames(Simulation& sim, int first, int frames, FrameWriter& writer,
+                 cli::Progress& progress, RunTotals& totals, int every, const fs::path& dir,
+                 const std::string& identity) {
+  for (int f = first; f <= frames; ++f) {
+    sim.advance_frame();
+    const FrameStats stats = writer.write(f);
+    if (every > 0 && f % every == 0 && f < frames)
+      sim.write_checkpoint((dir / kCheckpoint).string(), identity);
+    totals.step_ms += stats.step_ms;
+    totals.worst_penetrations = std::max(totals.worst_penetrations, stats.collider_penetrations);
+    totals.worst_intersections = std::max(totals.worst_intersections, stats.self_intersections);
+    totals.done = f;
+    progress.update(f);
+  }
+}
+
+void print_summary(const Settings& settings, const Simulation& sim, const FrameStats& last,
+                   const RunTotals& totals, int frames, double wall, const fs::path& dir,
+                   bool pictures, bool video) {
+  const bool tearing = logs_tears(settings);
+  fmt::print("  frames:          {} ({:.3g} s simulated)\n", frames, last.time);
+  fmt::print("  wall time:       {:.2f} s ({:.2f} ms/frame stepping, {:.2f} ms/frame in all)\n",
+             wall, totals.step_ms / frames, 1e3 * wall / frames);
+  fmt::print("  broken springs:  {}\n", last.broken_springs);
+  if (tearing)
+    fmt::print("  edges torn:      {} ({} piece{})\n", sim.tears().size(), last.pieces,
+               last.pieces == 1 ? "" : "s");
+  fmt::print("  penetrations:    {} at the end, {} at worst (particles inside a collider)\n",
+             last.collider_penetrations, totals.worst_penetrations);
+  fmt::print("  self-intersect.: {} at the end, {} at worst (crossing triangle pairs{})\n",
+             last.self_intersections, totals.worst_intersections,
+             settings.collision.self ? "" : "; self-collision is off");
+  fmt::print("  max strain:      {:.4f}\n", last.max_strain);
+  fmt::print("  output:          {}/ ({}stats.csv{}, run.toml{})\n", dir.string(),
+             settings.output.obj ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "",
+             fs::exists(dir / "preview.png") ? ", preview.png" : "");
+  if (pictures)
+    fmt::print("  pictures:        {}/render/frame_NNNN.png{}\n", dir.string(),
+               video ? fmt::format(", {}/video.mp4", dir.string()) : "");
+}
+
+// After the set-up: frames first .. frames stepped and written, then the preview, the video
+// and the summary.
+int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, FrameWriter& writer,
+               int first, int frames, const fs::path& dir, const std::string& identity) {
+  cli::Progress progress(frames, !o.quiet);
+  const auto begin = std::chrono::steady_clock::now();
+  RunTotals totals;
+  totals.done = first - 1;
+  try {
+    step_frames(sim, first, frames, writer, progress, totals, o.checkpoint_every, dir, identity);
+  } catch (const Error& e) {
+    progress.finish();
+    fmt::print(stderr, "drape: error: {}\n", e.what());
+    fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", totals.done, dir.string());
+    return exit_code(e.kind());
+  }
+  progress.finish();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const FrameStats last = sim.stats();
+  cli::write_preview(settings, sim, dir / "preview.png");
+  const bool video =
+      writer.has_pictures() && frames > 1 &&
+      cli::encode_video(dir, double(settings.simulation.fps) / double(settings.output.every));
+  if (!o.quiet)
+    print_summary(settings, sim, last, totals, std::max(1, frames - first + 1), wall, dir,
+                  writer.has_pictures(), video);
+  return 0;
+}
+
+// `--resume DIR`: the run rebuilt from run.toml, the checkpoint taken, the rest of the frames.
+int resume(const RunOptions& o) {
+  if (o.scene != kDefaultScene || !o.out.empty() || o.frames > 0 || !o.sets.empty() || o.force ||
+      o.render)
+    throw Error(ErrorKind::kInput,
+                "--resume DIR continues the run recorded in DIR/run.toml: give no scene, "
+                "--out, --frames, --set, --force or --render with it");
+  const fs::path dir(o.resume);
+  const RunRecord record = read_run_record((dir / "run.toml").string());
+  if (!fs::is_regular_file(dir / kCheckpoint))
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: no {} to resume from (a run writes one every "
+                            "--checkpoint-every frames; this one stopped before its first)",
+                            dir.string(), kCheckpoint));
+  const Settings settings = load_scene(record.scene, parse_overrides(record.sets));
+  const std::string identity = run_identity(record.scene, record.sets);
+  Simulation sim(settings);
+  sim.read_checkpoint((dir / kCheckpoint).string(), identity);
+  if (!o.quiet)
+    fmt::print("drape: resuming {} at frame {} of {}\n", dir.string(), sim.frame(), record.frames);
+  RunOptions as_run = o;
+  as_run.scene = record.scene, as_run.sets = record.sets;
+  FrameWriter writer(as_run, settings, sim, dir, sim.frame());
+  return finish_run(as_run, settings, sim, writer, sim.frame() + 1, record.frames, dir, identity);
+}
+
+}  // namespace
+
+int run(const RunOptions& o) {
+  if (!o.resume.empty()) return resume(o);
+  Settings settings = load_scene(o.scene, parse_overrides(o.sets));
+  const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
+  const fs::path dir = output_dir(o, settings);
+  Simulation sim(settings);  // validates the model before anything is written
+  prepare_output(dir, o.force);
+  if (!o.quiet)
+    fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
+               settings.name, settings.source, sim.model().particle_count,
+               sim.model().springs.size(), frames, settings.simulation.fps, sim.dt(),
+               settings.simulation.solver);
+  write_record(o, settings, frames, dir);
+  FrameWriter writer(o, settings, sim, dir);
+  writer.write(0);
+  const std::string identity =
+      run_identity(settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string(), o.sets);
+  return finish_run(o, settings, sim, writer, 1, frames, dir, identity);
+}
+
+}  // namespace drape::cli
