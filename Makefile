@@ -1,11 +1,15 @@
 # The two commands: `make run` (the built-in default scene) and `make test` (the whole suite,
-# then again under AddressSanitizer + UndefinedBehaviorSanitizer). Both install what is
-# missing and configure and build first.
+# then again under AddressSanitizer + UndefinedBehaviorSanitizer, then each fuzz target for
+# FUZZ_SECONDS). Both install what is missing and configure and build first.
 JOBS  ?= $(shell nproc)
 BUILD ?= build
 ASAN  ?= build-asan
+FUZZ  ?= build-fuzz
+# Seconds per fuzz target (fuzz/: the scene loader with overrides, the OBJ reader, run.toml).
+FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build run test test-release test-sanitize bench format format-check clean
+.PHONY: all deps build run test test-release test-sanitize test-fuzz fuzz fuzz-build bench format \
+        format-check clean
 
 all: build
 
@@ -19,7 +23,7 @@ build: deps
 run: build
 	$(BUILD)/drape run --out out/drape --force
 
-test: test-release test-sanitize
+test: test-release test-sanitize test-fuzz
 
 test-release: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -28,6 +32,19 @@ test-sanitize: deps
 	cmake -S . -B $(ASAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRAPE_SANITIZE=ON -DDRAPE_BUILD_BENCH=OFF
 	cmake --build $(ASAN) -j $(JOBS)
 	cd $(ASAN) && ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer needs clang: a build of the library and the fuzz targets only, in its own folder.
+fuzz-build: deps
+	cmake -S . -B $(FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DDRAPE_FUZZ=ON -DDRAPE_BUILD_TESTS=OFF -DDRAPE_BUILD_BENCH=OFF
+	cmake --build $(FUZZ) -j $(JOBS) --target drape_fuzzers
+
+# Each target for FUZZ_SECONDS on a scratch copy of fuzz/corpus/TARGET; fails on a crash,
+# a sanitizer report, a leak or a hang (scripts/fuzz.sh).
+fuzz: fuzz-build
+	scripts/fuzz.sh $(FUZZ) $(FUZZ_SECONDS)
+
+test-fuzz: fuzz
 
 bench: build
 	$(BUILD)/drape bench --grid 70
@@ -41,4 +58,4 @@ format-check:
 	clang-format --dry-run -Werror $$(git ls-files '*.cpp' '*.h')
 
 clean:
-	rm -rf $(BUILD) $(ASAN)
+	rm -rf $(BUILD) $(ASAN) $(FUZZ)

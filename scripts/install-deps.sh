@@ -4,7 +4,8 @@ set -euo pipefail
 packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev libcli11-dev
           libtinyobjloader-dev libfmt-dev libgtest-dev libbenchmark-dev libbullet-dev libstb-dev
           clang-format libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
-          libimgui-dev xvfb xauth ffmpeg)
+          libimgui-dev xvfb xauth ffmpeg
+          clang libclang-rt-14-dev libomp-dev)  # the fuzz build: clang, libFuzzer, OpenMP
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Runs each fuzz target (fuzz/) for a bounded time on a scratch copy of its seed corpus
+# (fuzz/corpus/TARGET), so that a run never grows the repository's corpus. Fails on any crash,
+# sanitizer report, leak or hang (an input that takes over 10 s); the input that did it is kept
+# as BUILD/fuzz-artifacts/TARGET-*. Usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]
+set -uo pipefail
+cd "$(dirname "$0")/.."
+build=${1:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
+seconds=${2:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
+shift 2
+targets=("$@")
+[ ${#targets[@]} -eq 0 ] && targets=(scene obj run_record)
+
+max_len() {
+  case "$1" in
+    scene) echo 4096 ;;  # the largest scene with its overrides is about 1.2 KB
+    obj) echo 4096 ;;    # small meshes: the checks are linear, big files only slow the run
+    *) echo 1024 ;;
+  esac
+}
+
+failed=0
+for t in "${targets[@]}"; do
+  fuzzer="$build/fuzz/${t}_fuzzer"
+  [ -x "$fuzzer" ] || { echo "fuzz: $t: $fuzzer is not built" >&2; exit 1; }
+  work="$build/fuzz-work/$t"
+  artifacts="$build/fuzz-artifacts"
+  rm -rf "$work"
+  mkdir -p "$work/corpus" "$work/tmp" "$artifacts"
+  cp fuzz/corpus/"$t"/* "$work/corpus/"
+  options=(-max_total_time="$seconds" -timeout=10 -max_len="$(max_len "$t")" -rss_limit_mb=2048
+           -detect_leaks=1 -print_final_stats=1 -artifact_prefix="$artifacts/$t-")
+  [ -f "fuzz/$t.dict" ] && options+=(-dict="fuzz/$t.dict")
+  log="$work/fuzz.log"
+  TMPDIR="$work/tmp" ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "$fuzzer" "${options[@]}" "$work/corpus" >"$log" 2>&1
+  rc=$?
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  if [ $rc -ne 0 ]; then
+    tail -n 60 "$log"
+    echo "fuzz: $t: FAILED (exit $rc) after ${runs:-?} runs; inputs: $(ls "$artifacts" | grep "^$t-" | tr '\n' ' ')"
+    failed=1
+  else
+    echo "fuzz: $t: ${seconds} s, ${runs:-?} runs, corpus $(ls "$work/corpus" | wc -l) inputs: no crash, leak or hang"
+  fi
+done
+exit $failed
