@@ -26,13 +26,14 @@ for t in "${targets[@]}"; do
   work="$build/fuzz-work/$t"
   artifacts="$build/fuzz-artifacts"
   rm -rf "$work"
-  mkdir -p "$work/corpus" "$work/tmp" "$artifacts"
+  rm -f "$artifacts/$t-"*
+  mkdir -p "$work/corpus" "$artifacts"
   cp fuzz/corpus/"$t"/* "$work/corpus/"
   options=(-max_total_time="$seconds" -timeout=10 -max_len="$(max_len "$t")" -rss_limit_mb=2048
            -detect_leaks=1 -print_final_stats=1 -artifact_prefix="$artifacts/$t-")
   [ -f "fuzz/$t.dict" ] && options+=(-dict="fuzz/$t.dict")
   log="$work/fuzz.log"
-  TMPDIR="$work/tmp" ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$fuzzer" "${options[@]}" "$work/corpus" >"$log" 2>&1
   rc=$?
