@@ -17,6 +17,7 @@ add_executable(drape_tests
   render_test.cpp
   interaction_test.cpp
   tethers_test.cpp
+  checkpoint_test.cpp
   allocation_test.cpp
   soak_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

@@ -66,7 +66,8 @@ TEST(Tethers, LetGoWhenThePinsDo) {
     return sum / double(sim.state().y.size());
   };
   const double before = mean_y();
-  for (std::int32_t p : std::vector<std::int32_t>(sim.kinematics().pinned)) sim.set_pinned(p, false);
+  for (std::int32_t p : std::vector<std::int32_t>(sim.kinematics().pinned))
+    sim.set_pinned(p, false);
   for (int f = 0; f < 30; ++f) sim.advance_frame();
   // Released, the sheet falls: half a second of free fall is 1.23 m, less what the air (drag
   // 0.3) and the swing take; held back by tethers it would not drop at all.
