@@ -20,6 +20,7 @@ max_len() {
 }
 
 failed=0
+passed=0
 for t in "${targets[@]}"; do
   fuzzer="$build/fuzz/${t}_fuzzer"
   [ -x "$fuzzer" ] || { echo "fuzz: $t: $fuzzer is not built" >&2; exit 1; }
@@ -41,9 +42,11 @@ for t in "${targets[@]}"; do
   if [ $rc -ne 0 ]; then
     tail -n 60 "$log"
     echo "fuzz: $t: FAILED (exit $rc) after ${runs:-?} runs; inputs: $(ls "$artifacts" | grep "^$t-" | tr '\n' ' ')"
-    failed=1
+    failed=$((failed + 1))
   else
+    passed=$((passed + 1))
     echo "fuzz: $t: ${seconds} s, ${runs:-?} runs, corpus $(ls "$work/corpus" | wc -l) inputs: no crash, leak or hang"
   fi
 done
-exit $failed
+echo "fuzz: $passed passed, $failed failed"
+[ $failed -eq 0 ]
