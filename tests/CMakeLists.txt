@@ -17,7 +17,8 @@ add_executable(drape_tests
   render_test.cpp
   interaction_test.cpp
   tethers_test.cpp
-  allocation_test.cpp)
+  allocation_test.cpp
+  input_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape drape::lab drape::render GTest::gtest fmt::fmt

@@ -4,11 +4,195 @@
 
 #include <fmt/format.h>
 #include <tiny_obj_loader.h>
+#include <algorithm>
+#include <array>
+#include <cfenv>
+#include <charconv>
+#include <cmath>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 namespace drape::detail {
 
+namespace {
+
+// tinyobjloader reads a number it cannot parse ("NaN", "1e999") as 0 and only warns about an
+// index past its list, then hands that index on; so the text is checked here first, line by
+// line, with the line in every message.
+
+constexpr std::string_view kBlank = " \t\r";
+
+// The line's words, split at blanks.
+std::vector<std::string_view> words(std::string_view line) {
+  std::vector<std::string_view> out;
+  for (std::size_t at = line.find_first_not_of(kBlank); at != std::string_view::npos;) {
+    const std::size_t end = std::min(line.find_first_of(kBlank, at), line.size());
+    out.push_back(line.substr(at, end - at));
+    at = line.find_first_not_of(kBlank, end);
+  }
+  return out;
+}
+
+// The whole word as a number; false (and `value` untouched) when it is not one. "1e999" reads
+// as inf, so that it fails the range check with its value.
+bool number(std::string_view word, double& value) {
+  if (word.starts_with('+')) word.remove_prefix(1);
+  const char* end = word.data() + word.size();
+  const auto [ptr, ec] = std::from_chars(word.data(), end, value);
+  if (ec == std::errc::result_out_of_range && ptr == end) {
+    value = word.starts_with('-') ? -INFINITY : INFINITY;
+    return true;
+  }
+  return ec == std::errc() && ptr == end;
+}
+
+struct Counts {
+  long v = 0, vt = 0, vn = 0;
+};
+
+// The lists `f` lines index into, counted over the whole file (a positive index may refer to an
+// element written later; tinyobjloader allows it).
+Counts count_elements(std::string_view text) {
+  Counts n;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::vector<std::string_view> w = words(text.substr(at, end - at));
+    at = end + 1;
+    if (w.empty()) continue;
+    n.v += w[0] == "v";
+    n.vt += w[0] == "vt";
+    n.vn += w[0] == "vn";
+  }
+  return n;
+}
+
+// A vertex coordinate beyond this (in metres, as written) is a unit mix-up or garbage: a
+// kilometre-wide collider has no place beside a cloth, and squares of 1e300 overflow.
+constexpr double kMaxCoordinate = 1e6;
+
+// "file:line", formatted only for a message.
+struct Where {
+  const std::string& who;
+  std::size_t line;
+};
+
+}  // namespace
+}  // namespace drape::detail
+
+template <>
+struct fmt::formatter<drape::detail::Where> : fmt::formatter<std::string_view> {
+  auto format(const drape::detail::Where& w, fmt::format_context& ctx) const {
+    return fmt::format_to(ctx.out(), "{}:{}", w.who, w.line);
+  }
+};
+
+namespace drape::detail {
+namespace {
+
+void check_numbers(const std::vector<std::string_view>& w, std::size_t need, std::size_t check,
+                   const char* what, const char* unit, const Where& where) {
+  if (w.size() < need + 1)
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: {} needs {} numbers, got {}", where, what, need, w.size() - 1));
+  for (std::size_t k = 1; k < w.size() && k <= check; ++k) {
+    double x = 0.0;
+    if (!number(w[k], x))
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: {}: '{}' is not a number", where, what, w[k]));
+    if (!std::isfinite(x) || std::abs(x) > kMaxCoordinate)
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: {}: '{}' is not a finite number in [-{:g}, {:g}]{}", where, what,
+                              w[k], kMaxCoordinate, kMaxCoordinate, unit));
+  }
+}
+
+// One index of a face corner ("3", "-1"), checked against its list: `seen` elements so far
+// (for relative indices), `total` in the file.
+void check_index(std::string_view word, std::string_view corner, long seen, long total,
+                 const char* list, const Where& where) {
+  long i = 0;
+  const char* end = word.data() + word.size();
+  const auto [ptr, ec] = std::from_chars(word.data(), end, i);
+  if (ec != std::errc() || ptr != end || i == 0)
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: face corner '{}': '{}' is not a {} index (1, 2, ... or -1, "
+                            "-2, ... counting back)",
+                            where, corner, word, list));
+  if (i > 0 ? i > total : -i > seen)
+    throw Error(
+        ErrorKind::kInput,
+        fmt::format("{}: face corner '{}' refers to {} {}, but {} {} written{}", where, corner,
+                    list, i, i > 0 ? total : seen, (i > 0 ? total : seen) == 1 ? "is" : "are",
+                    i > 0 ? " in the file" : " before this line"));
+}
+
+// Floating-point traps off while numbers are checked: parsing "1e999" overflows, and the tests
+// trap on overflow (tests/test_main.cpp). Restored, flags cleared, however the check ends.
+class NoFloatingPointTraps {
+ public:
+  NoFloatingPointTraps() : traps_(fedisableexcept(FE_ALL_EXCEPT)) {}
+  ~NoFloatingPointTraps() {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    if (traps_ > 0) feenableexcept(traps_);
+  }
+  NoFloatingPointTraps(const NoFloatingPointTraps&) = delete;
+  NoFloatingPointTraps& operator=(const NoFloatingPointTraps&) = delete;
+
+ private:
+  int traps_;
+};
+
+void check_obj_text(std::string_view text, const std::string& who) {
+  const NoFloatingPointTraps no_traps;
+  const Counts total = count_elements(text);
+  Counts seen;
+  std::size_t line = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::vector<std::string_view> w = words(text.substr(at, end - at));
+    at = end + 1;
+    ++line;
+    if (w.empty()) continue;
+    const Where where{who, line};
+    if (w[0] == "v") {
+      check_numbers(w, 3, 3, "vertex (v x y z)", " (coordinates are metres)", where);
+      ++seen.v;
+    } else if (w[0] == "vt") {
+      check_numbers(w, 1, 3, "texture coordinate (vt u v)", "", where);
+      ++seen.vt;
+    } else if (w[0] == "vn") {
+      check_numbers(w, 3, 3, "normal (vn x y z)", "", where);
+      ++seen.vn;
+    } else if (w[0] == "f") {
+      for (std::size_t k = 1; k < w.size(); ++k) {
+        const std::string_view corner = w[k];
+        std::array<std::string_view, 3> part;  // v / vt / vn
+        std::size_t n = 0;
+        for (std::size_t from = 0; n < 3;) {
+          const std::size_t slash = corner.find('/', from);
+          part[n++] = corner.substr(from, slash == std::string_view::npos ? slash : slash - from);
+          if (slash == std::string_view::npos) break;
+          from = slash + 1;
+          if (n == 3)
+            throw Error(ErrorKind::kInput,
+                        fmt::format("{}: face corner '{}': expected v, v/vt, v//vn or v/vt/vn",
+                                    where, corner));
+        }
+        check_index(part[0], corner, seen.v, total.v, "vertex", where);
+        if (n > 1 && !part[1].empty())
+          check_index(part[1], corner, seen.vt, total.vt, "texture coordinate", where);
+        if (n > 2 && !part[2].empty())
+          check_index(part[2], corner, seen.vn, total.vn, "normal", where);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 TriangleMesh parse_obj(const std::string& text, const std::string& who) {
+  check_obj_text(text, who);
   std::istringstream stream(text);
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
@@ -35,6 +219,11 @@ TriangleMesh parse_obj(const std::string& text, const std::string& who) {
         throw Error(ErrorKind::kInput, fmt::format("{}: a face refers to a missing vertex", who));
       mesh.triangles.push_back(index.vertex_index);
       const std::size_t vi = std::size_t(index.vertex_index);
+      // Checked above; kept as a guard, since an index past the list would read past it.
+      if (index.texcoord_index >= 0 &&
+          2 * std::size_t(index.texcoord_index) + 1 >= attrib.texcoords.size())
+        throw Error(ErrorKind::kInput,
+                    fmt::format("{}: a face refers to a missing texture coordinate", who));
       if (index.texcoord_index >= 0 && !has_uv[vi]) {
         mesh.u[vi] = attrib.texcoords[2 * std::size_t(index.texcoord_index)];
         mesh.v[vi] = attrib.texcoords[2 * std::size_t(index.texcoord_index) + 1];

@@ -1,0 +1,98 @@
+// Bad input of every kind is refused with where and what (exit status 2), never read past,
+// never run as garbage; and nothing the user had is lost.
+#include "helpers.h"
+
+#include "collision/collider.h"
+#include "collision/mesh_check.h"
+#include "io/obj_reader.h"
+
+#include <gtest/gtest.h>
+#include <chrono>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace drape::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The message parse_obj gives for `text`, or "" when it reads.
+std::string obj_error(const std::string& text) {
+  try {
+    (void)detail::parse_obj(text, "t.obj");
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    return e.what();
+  }
+  return "";
+}
+
+// A closed tetrahedron (outward faces) whose first face is `first`.
+std::string tetrahedron(const std::string& first = "f 1 3 2", const std::string& vertex = "0") {
+  return "v " + vertex + " 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n" + first +
+         "\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+TEST(ObjReader, RefusesATextureIndexPastTheVtList) {
+  const std::string e = obj_error(tetrahedron("f 1/5 3/5 2/5"));
+  EXPECT_NE(e.find("t.obj:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("texture coordinate 5"), std::string::npos) << e;
+  // One vt line: index 2 is past it, -2 counts back past it; index 1 and -1 read.
+  EXPECT_NE(obj_error("vt 0 0\n" + tetrahedron("f 1/2 3/1 2/1")).find("t.obj:6:"),
+            std::string::npos);
+  EXPECT_NE(obj_error("vt 0 0\n" + tetrahedron("f 1/-2 3/1 2/1")).find("t.obj:6:"),
+            std::string::npos);
+  EXPECT_EQ(obj_error("vt 0.5 0.25\n" + tetrahedron("f 1/1 3/-1 2/1")), "");
+  const detail::TriangleMesh m =
+      detail::parse_obj("vt 0.5 0.25\n" + tetrahedron("f 1/1 3/1 2/1"), "t.obj");
+  EXPECT_EQ(m.u[0], 0.5);
+  EXPECT_EQ(m.v[0], 0.25);
+}
+
+TEST(ObjReader, RefusesAVertexOrNormalIndexPastItsList) {
+  std::string e = obj_error(tetrahedron("f 1 3 9"));
+  EXPECT_NE(e.find("t.obj:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("vertex 9"), std::string::npos) << e;
+  e = obj_error(tetrahedron("f 1 3 -5"));
+  EXPECT_NE(e.find("vertex -5"), std::string::npos) << e;
+  e = obj_error(tetrahedron("f 1 3 0"));
+  EXPECT_NE(e.find("t.obj:5:"), std::string::npos) << e;
+  e = obj_error("vn 0 0 1\n" + tetrahedron("f 1//2 3//1 2//1"));
+  EXPECT_NE(e.find("t.obj:6:"), std::string::npos) << e;
+  EXPECT_NE(e.find("normal 2"), std::string::npos) << e;
+  EXPECT_EQ(obj_error("vn 0 0 1\n" + tetrahedron("f 1//1 3//1 2//1")), "");
+  EXPECT_NE(obj_error(tetrahedron("f 1/1/1/1 3 2")).find("t.obj:5:"), std::string::npos);
+}
+
+// The reported repro, as a user meets it: a mesh collider whose face points past the vt list.
+TEST(ObjReader, AMeshColliderWithATextureIndexPastTheVtListExitsWithStatus2) {
+  const std::string dir = scratch_dir("obj_bad_vt");
+  write_text(dir + "/t.obj", tetrahedron("f 1/5 3/5 2/5"));
+  write_text(dir + "/s.toml",
+             "[cloth]\ngrid = [10, 10]\n[[collider]]\ntype = \"mesh\"\nmesh = \"t.obj\"\n");
+  const CliResult r = run_cli(fmt::format("info {}/s.toml", dir));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("collider[0].mesh"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("t.obj:5:"), std::string::npos) << r.output;
+}
+
+TEST(ObjReader, RefusesNonFiniteAndAbsurdlyLargeCoordinates) {
+  for (const char* bad : {"NaN", "nan", "inf", "-inf", "1e999", "1e300", "-2e6", "one"}) {
+    const std::string e = obj_error(tetrahedron("f 1 3 2", bad));
+    EXPECT_NE(e.find("t.obj:1:"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find(bad), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(e.find("degenerate"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_EQ(obj_error(tetrahedron()), "");
+  EXPECT_EQ(obj_error(tetrahedron("f 1 3 2", "-1e5")), "");
+  EXPECT_NE(obj_error("v 1 2\nv 0 0 0\nv 1 1 1\nf 1 2 3\n").find("t.obj:1:"), std::string::npos);
+  EXPECT_NE(obj_error("vt nan 0\n" + tetrahedron()).find("t.obj:1:"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace drape::test
