@@ -94,5 +94,32 @@ TEST(ObjReader, RefusesNonFiniteAndAbsurdlyLargeCoordinates) {
   EXPECT_NE(obj_error("vt nan 0\n" + tetrahedron()).find("t.obj:1:"), std::string::npos);
 }
 
+// Every face wound clockwise seen from outside: closed, but inside out.
+TEST(MeshCollider, RefusesAnInsideOutMeshSayingTheFacesAreWoundInward) {
+  const std::string dir = scratch_dir("mesh_inside_out");
+  write_text(dir + "/in.obj",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n");
+  write_text(dir + "/out.obj", tetrahedron());
+  const std::string scene = "[cloth]\ngrid = [10, 10]\n[[collider]]\ntype = \"mesh\"\nmesh = ";
+  try {
+    (void)load_scene_text(scene + "\"in.obj\"\n", "s.toml", "s", dir);
+    FAIL() << "an inside-out mesh was accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    EXPECT_NE(what.find("s.toml:5:"), std::string::npos) << what;
+    EXPECT_NE(what.find("collider[0].mesh"), std::string::npos) << what;
+    EXPECT_NE(what.find("wound inward"), std::string::npos) << what;
+    EXPECT_NE(what.find("reverse the vertex order"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW((void)load_scene_text(scene + "\"out.obj\"\n", "s.toml", "s", dir));
+  // The collider itself checks too, and the shipped meshes are wound outward.
+  const detail::TriangleMesh m = detail::parse_obj(read_asset(dir, "in.obj", "t"), "in.obj");
+  EXPECT_THROW(detail::MeshShape(m.positions, m.triangles, "in.obj"), Error);
+  const detail::TriangleMesh table =
+      detail::parse_obj(read_asset(DRAPE_SOURCE_DIR, "assets/table.obj", "t"), "table.obj");
+  EXPECT_NO_THROW(detail::check_closed_mesh(table.positions, table.triangles, "table.obj"));
+}
+
 }  // namespace
 }  // namespace drape::test

@@ -11,7 +11,8 @@
 namespace drape::detail {
 
 // Throws Error(kInput), naming `who`, unless the mesh has at least 4 triangles, none of zero
-// area, and is closed (every edge in exactly two triangles).
+// area, is closed (every edge in exactly two triangles) and is wound outward (a positive
+// signed volume: the faces counter-clockwise seen from outside).
 void check_closed_mesh(const std::vector<Vec3>& vertices,
                        const std::vector<std::int32_t>& triangles, const std::string& who);
 
