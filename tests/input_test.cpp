@@ -121,5 +121,33 @@ TEST(MeshCollider, RefusesAnInsideOutMeshSayingTheFacesAreWoundInward) {
   EXPECT_NO_THROW(detail::check_closed_mesh(table.positions, table.triangles, "table.obj"));
 }
 
+// The message load_scene gives for a built-in scene with `overrides`, or "" when it loads.
+std::string builtin_error(const std::string& scene, const std::vector<Override>& overrides) {
+  try {
+    (void)load_scene(scene, overrides);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    return e.what();
+  }
+  return "";
+}
+
+// 1e6 s at 2148 fps is 2.1e9 frames: past int, which wrapped to 1 frame.
+TEST(SceneErrors, RefusesAFrameCountBeyondTheLimitWithTheKey) {
+  const std::string e =
+      builtin_error("hanging", {{"simulation.duration", "1e6"}, {"simulation.fps", "2148"}});
+  EXPECT_NE(e.find("--set simulation.duration=1e6: simulation.duration"), std::string::npos) << e;
+  EXPECT_NE(e.find("at most 10000000"), std::string::npos) << e;
+  const CliResult r =
+      run_cli("info hanging --set simulation.duration=1e6 --set simulation.fps=2148");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("frames"), std::string::npos) << r.output;
+  SimulationSettings huge;
+  huge.duration = 1e6;
+  huge.fps = 10000;
+  EXPECT_EQ(huge.frame_count(), std::numeric_limits<int>::max());  // clamped, never wrapped
+  EXPECT_EQ(builtin_error("hanging", {{"simulation.duration", "1000"}}), "");
+}
+
 }  // namespace
 }  // namespace drape::test

@@ -78,6 +78,11 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   TableReader r(t, "simulation", source);
   r.read("duration", s.duration, Range::closed(1e-6, 1e6));
   r.read("fps", s.fps, Range::closed(1, 10000));
+  if (const double frames = std::round(s.duration * double(s.fps)); frames > detail::kMaxFrames)
+    r.fail(r.has("duration") ? "duration" : "fps",
+           fmt::format("{:g} s at {} fps is {:g} frames; a run has at most {} (shorten "
+                       "simulation.duration or lower simulation.fps)",
+                       s.duration, s.fps, frames, detail::kMaxFrames));
   r.read("substeps", s.substeps, Range::closed(1, 1000000));
   r.read("solver", s.solver, solver_names());
   r.read("gravity", s.gravity);

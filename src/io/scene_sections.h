@@ -11,6 +11,10 @@
 
 namespace drape::detail {
 
+// The most frames a run may have (simulation.duration x simulation.fps): 46 hours at 60 fps,
+// and far from int's limit. More is refused at load, naming the key.
+inline constexpr int kMaxFrames = 10'000'000;
+
 // [[name]] arrays of tables; a single [name] table is accepted as an array of one.
 std::vector<const toml::table*> table_array(const toml::table& root, const std::string& key,
                                             const std::string& source);

@@ -19,10 +19,11 @@ inline double lab_first_mode(const MaterialSettings& m, double length) {
   return 3.516 * std::sqrt(rigidity / (m.density * std::pow(length, 4)));
 }
 
-// Implicit Euler with steps of a fifth of that mode's period over 2 pi, run until at rest.
+// Implicit Euler with steps of a fifth of that mode's period over 2 pi, run until at rest (the
+// duration only has to be long: 1e3 s keeps duration x fps within the loader's frame limit).
 inline std::string lab_simulation_section(double omega, double cg_tolerance) {
   return fmt::format(
-      "[simulation]\nduration = 1e5\nfps = {}\nsubsteps = 1\nsolver = \"implicit-euler\"\n"
+      "[simulation]\nduration = 1e3\nfps = {}\nsubsteps = 1\nsolver = \"implicit-euler\"\n"
       "gravity = [0.0, -{}, 0.0]\ncg_tolerance = {}\n",
       std::clamp(int(std::lround(5.0 * omega)), 10, 100000), kLabGravity, cg_tolerance);
 }

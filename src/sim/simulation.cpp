@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace drape {
 
@@ -28,7 +29,10 @@ int substeps_for_grid(const Settings& scene, int n) {
 }
 
 int SimulationSettings::frame_count() const {
-  return std::max(1, int(std::lround(duration * fps)));
+  // In double until clamped: duration x fps can pass int's range (the scene loader refuses
+  // more than kMaxFrames, io/scene_sections.h, naming the key).
+  return int(
+      std::clamp(std::round(duration * double(fps)), 1.0, double(std::numeric_limits<int>::max())));
 }
 
 namespace {
