@@ -149,5 +149,23 @@ TEST(SceneErrors, RefusesAFrameCountBeyondTheLimitWithTheKey) {
   EXPECT_EQ(builtin_error("hanging", {{"simulation.duration", "1000"}}), "");
 }
 
+// A grid whose estimate passes the memory limit (here a small one, injected) is refused at
+// cloth.grid with the estimate and the limit, at once, with exit status 2.
+TEST(SceneErrors, RefusesAGridLargerThanTheMemoryAllows) {
+  const CliResult small = run_shell(
+      fmt::format("DRAPE_MEMORY_LIMIT=10e6 {} info hanging --set cloth.grid=[200,200]", DRAPE_CLI));
+  EXPECT_EQ(small.code, 2) << small.output;
+  EXPECT_NE(small.output.find("--set cloth.grid=[200,200]: cloth.grid: a 200 x 200 grid"),
+            std::string::npos)
+      << small.output;
+  EXPECT_NE(small.output.find("needs about 60 MB, more than the 10 MB"), std::string::npos)
+      << small.output;
+  EXPECT_EQ(run_shell(fmt::format("DRAPE_MEMORY_LIMIT=10e6 {} info hanging --set "
+                                  "cloth.grid=[20,20]",
+                                  DRAPE_CLI))
+                .code,
+            0);
+}
+
 }  // namespace
 }  // namespace drape::test
