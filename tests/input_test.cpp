@@ -149,6 +149,27 @@ TEST(SceneErrors, RefusesAFrameCountBeyondTheLimitWithTheKey) {
   EXPECT_EQ(builtin_error("hanging", {{"simulation.duration", "1000"}}), "");
 }
 
+TEST(SceneErrors, AValueAbove1e300SaysTheRealRange) {
+  const auto error = [](const std::string& text) {
+    try {
+      (void)load_scene_text(text, "bad.toml", "bad", "");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = error("[material]\ndensity = 1e308\n");
+  EXPECT_NE(e.find("must be in (0, 1e+300] (got 1e+308)"), std::string::npos) << e;
+  e = error("[material]\nstretch = 1e308\n");
+  EXPECT_NE(e.find("must be in [0, 1e+300] or inf (got 1e+308)"), std::string::npos) << e;
+  e = error("[cloth]\ncenter = [0, 1e308, 0]\n");
+  EXPECT_NE(e.find("in [-1e+300, 1e+300]"), std::string::npos) << e;
+  e = error("[material]\ndensity = inf\n");
+  EXPECT_NE(e.find("must be finite and > 0 (got inf)"), std::string::npos) << e;
+  e = error("[material]\ndensity = -0.2\n");
+  EXPECT_NE(e.find("must be > 0 (got -0.2)"), std::string::npos) << e;  // as before
+}
+
 // A grid whose estimate passes the memory limit (here a small one, injected) is refused at
 // cloth.grid with the estimate and the limit, at once, with exit status 2.
 TEST(SceneErrors, RefusesAGridLargerThanTheMemoryAllows) {

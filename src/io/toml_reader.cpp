@@ -87,15 +87,24 @@ bool Range::contains(double v) const {
   return true;
 }
 
-std::string Range::describe() const {
-  const bool has_min = min > -1e299, has_max = max < 1e299;
-  if (infinity) return fmt::format(">= {} or inf", format_number(min));
+std::string Range::describe(double got) const {
+  // Unbounded sides are still bounded at +-1e300; they are said when `got` passed them, so
+  // that 1e308 is not told it "must be > 0".
+  const bool past = std::isfinite(got) && (got > max || got < min) && std::abs(got) > 1e299;
+  const bool has_min = min > -1e299 || past, has_max = max < 1e299 || past;
+  std::string text;
   if (has_min && has_max)
-    return fmt::format("in {}{}, {}{}", min_open ? "(" : "[", format_number(min),
+    text = fmt::format("in {}{}, {}{}", min_open ? "(" : "[", format_number(min),
                        format_number(max), max_open ? ")" : "]");
-  if (has_min) return fmt::format("{} {}", min_open ? ">" : ">=", format_number(min));
-  if (has_max) return fmt::format("{} {}", max_open ? "<" : "<=", format_number(max));
-  return "finite";
+  else if (has_min)
+    text = fmt::format("{} {}", min_open ? ">" : ">=", format_number(min));
+  else if (has_max)
+    text = fmt::format("{} {}", max_open ? "<" : "<=", format_number(max));
+  else
+    text = "finite";
+  if (infinity) return text + " or inf";
+  if (!std::isfinite(got) && text != "finite") return "finite and " + text;
+  return text;
 }
 
 TableReader::TableReader(const toml::table& table, std::string section, std::string source)
@@ -130,7 +139,7 @@ double TableReader::number(const toml::node& n, std::string_view key, Range rang
     fail(key, fmt::format("expected a number, got {}", type_name(n)));
   }
   if (!range.contains(v))
-    fail(key, fmt::format("must be {} (got {})", range.describe(), format_number(v)));
+    fail(key, fmt::format("must be {} (got {})", range.describe(v), format_number(v)));
   return v;
 }
 
@@ -144,7 +153,7 @@ void TableReader::read(std::string_view key, int& out, Range range) {
   const auto i = n->value_exact<int64_t>();
   if (!i) fail(key, fmt::format("expected an integer, got {}", type_name(*n)));
   if (!range.contains(double(*i)))
-    fail(key, fmt::format("must be {} (got {})", range.describe(), *i));
+    fail(key, fmt::format("must be {} (got {})", range.describe(double(*i)), *i));
   out = int(*i);
 }
 
@@ -200,7 +209,7 @@ void TableReader::read_pair(std::string_view key, int& first, int& second, Range
     const auto v = a->get(i)->value_exact<int64_t>();
     if (!v) fail(key, fmt::format("expected integers, got {}", type_name(*a->get(i))));
     if (!range.contains(double(*v)))
-      fail(key, fmt::format("must be {} (got {})", range.describe(), *v));
+      fail(key, fmt::format("must be {} (got {})", range.describe(double(*v)), *v));
     values[i] = int(*v);
   }
   first = values[0];

@@ -33,7 +33,9 @@ struct Range {
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
   static Range non_negative_or_inf() { return {0.0, 1e300, false, false, true}; }
   bool contains(double v) const;
-  std::string describe() const;
+  // "> 0", "in [1, 100]", ">= 0 or inf"; the implicit +-1e300 bounds too when `got` is past
+  // them.
+  std::string describe(double got = 0.0) const;
 };
 
 class TableReader {
