@@ -170,6 +170,32 @@ TEST(SceneErrors, AValueAbove1e300SaysTheRealRange) {
   EXPECT_NE(e.find("must be > 0 (got -0.2)"), std::string::npos) << e;  // as before
 }
 
+// The tear scene is progressive (strength, crack_speed); switching it to the threshold rule on
+// the command line ignores those keys with one note instead of blaming a built-in line.
+TEST(Tearing, AModelChosenByAnOverrideIgnoresTheOtherModelsKeysWithANote) {
+  for (const std::vector<Override>& sets :
+       {std::vector<Override>{{"tearing.model", "threshold"}, {"tearing.max_force", "1e12"}},
+        std::vector<Override>{{"tearing.max_force", "1e12"}}}) {
+    const Settings s = load_scene("tear", sets);
+    EXPECT_EQ(s.tearing.model, TearingModel::kThreshold);
+    EXPECT_EQ(s.tearing.max_force, 1e12);
+  }
+  // A key of the other model written on the command line is still refused.
+  EXPECT_NE(builtin_error("tear", {{"tearing.max_force", "1e12"}, {"tearing.crack_speed", "1"}})
+                .find("tearing.crack_speed"),
+            std::string::npos);
+  const std::string dir = scratch_dir("tear_threshold_override");
+  const CliResult r = run_cli(
+      fmt::format("run tear --frames 2 --set cloth.grid=[8,8] --set simulation.substeps=5 --set "
+                  "tearing.model=threshold --set tearing.max_force=1e12 --quiet --out {}",
+                  dir));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("note: tearing.model = \"threshold\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tearing.strength, tearing.crack_speed"), std::string::npos) << r.output;
+  const std::size_t first = r.output.find("note:");
+  EXPECT_EQ(r.output.find("note:", first + 1), std::string::npos) << r.output;  // once
+}
+
 // A grid whose estimate passes the memory limit (here a small one, injected) is refused at
 // cloth.grid with the estimate and the limit, at once, with exit status 2.
 TEST(SceneErrors, RefusesAGridLargerThanTheMemoryAllows) {

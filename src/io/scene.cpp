@@ -263,16 +263,58 @@ void check_inextensible(const toml::table& root, const Settings& s) {
   }
 }
 
+bool overridden(const std::vector<Override>& overrides, std::string_view path) {
+  return std::any_of(overrides.begin(), overrides.end(),
+                     [&](const Override& o) { return o.path == path; });
+}
+
+// Prints a note to stderr, once per process for the same text.
+void note_once(const std::string& text) {
+  static std::mutex mutex;
+  static std::set<std::string> printed;
+  const std::lock_guard lock(mutex);
+  if (printed.insert(text).second) fmt::print(stderr, "drape: note: {}\n", text);
+}
+
+const std::vector<std::string> kThresholdKeys = {"max_force", "max_strain"};
+const std::vector<std::string> kProgressiveKeys = {"strength", "strength_warp", "strength_weft",
+                                                   "max_per_step", "crack_speed"};
+
 void read_tearing(const toml::table& t, const std::string& source, const MaterialSettings& m,
-                  TearingSettings& tear) {
+                  const std::vector<Override>& overrides, TearingSettings& tear) {
   TableReader r(t, "tearing", source);
   tear.enabled = true;  // writing a [tearing] section turns it on unless enabled = false
   r.read("enabled", tear.enabled);
   // Without a model key, the keys written choose: max_force / max_strain are the threshold
   // rule's, anything else is progressive (the default).
   std::string model = r.has("max_force") || r.has("max_strain") ? "threshold" : "progressive";
+  const bool inferred = !r.has("model");
   r.read("model", model, {"progressive", "threshold"});
   tear.model = model == "threshold" ? TearingModel::kThreshold : TearingModel::kProgressive;
+  // A model chosen on the command line (--set tearing.model=..., or --set tearing.max_force=...
+  // on a scene that names no model) makes the scene's keys of the other model moot: they are
+  // ignored, with a note, rather than refused at a line the user never wrote.
+  const bool by_override =
+      inferred ? model == "threshold" && std::all_of(kThresholdKeys.begin(), kThresholdKeys.end(),
+                                                     [&](const std::string& k) {
+                                                       return !r.has(k) ||
+                                                              overridden(overrides, "tearing." + k);
+                                                     })
+               : overridden(overrides, "tearing.model");
+  std::vector<std::string> ignored_keys;
+  if (by_override) {
+    std::string ignored;
+    for (const std::string& k : model == "threshold" ? kProgressiveKeys : kThresholdKeys)
+      if (!overridden(overrides, "tearing." + k) && r.has(k)) {  // has(): read, so known
+        ignored_keys.push_back(k);
+        ignored += fmt::format("{}tearing.{}", ignored.empty() ? "" : ", ", k);
+      }
+    if (!ignored.empty())
+      note_once(
+          fmt::format("tearing.model = \"{}\" (set on the command line) ignores the {} "
+                      "model's keys in {}: {}",
+                      model, model == "threshold" ? "progressive" : "threshold", source, ignored));
+  }
   if (tear.model == TearingModel::kThreshold) {
     r.read("max_force", tear.max_force, Range::non_negative());
     r.read("max_strain", tear.max_strain, Range::non_negative());
@@ -290,8 +332,9 @@ void read_tearing(const toml::table& t, const std::string& source, const Materia
     r.read("strength_weft", tear.strength_weft, Range::non_negative());
     r.read("max_per_step", tear.max_per_step, Range::closed(1, 1e9));
     r.read("crack_speed", tear.crack_speed, Range::non_negative());
-    for (const char* key : {"max_force", "max_strain"})
-      if (r.has(key))
+    for (const std::string& key : kThresholdKeys)
+      if (r.has(key) &&
+          std::find(ignored_keys.begin(), ignored_keys.end(), key) == ignored_keys.end())
         r.fail(key,
                "belongs to tearing.model = \"threshold\"; the progressive model reads "
                "strength (N/m)");
@@ -508,7 +551,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   for (std::size_t i = 0; i < motions.size(); ++i)
     s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
   if (root.contains("tearing"))
-    read_tearing(section_table(root, "tearing", source), source, s.material, s.tearing);
+    read_tearing(section_table(root, "tearing", source), source, s.material, overrides, s.tearing);
   read_collision(section_table(root, "collision", source), source, s.collision);
   const auto cuts = table_array(root, "cut", source);
   for (std::size_t i = 0; i < cuts.size(); ++i)
