@@ -196,6 +196,28 @@ TEST(Tearing, AModelChosenByAnOverrideIgnoresTheOtherModelsKeysWithANote) {
   EXPECT_EQ(r.output.find("note:", first + 1), std::string::npos) << r.output;  // once
 }
 
+TEST(Output, AFailedFrameWriteLeavesNoPartialFile) {
+  const std::string dir = scratch_dir("output_failed_write");
+  const Model m = build_model(load_scene("hanging", {{"cloth.grid", "[4, 3]"}}));
+  // A folder where the frame should go: the write succeeds, the rename onto it fails.
+  fs::create_directories(dir + "/frame_0001.obj/x");
+  try {
+    write_obj(dir + "/frame_0001.obj", m, State::from_model(m));
+    FAIL() << "a frame was written over a folder";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kIo);
+    EXPECT_NE(std::string(e.what()).find("frame_0001.obj"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir + "/frame_0001.obj.part"));
+  fs::create_directories(dir + "/frame_0001.png/x");
+  EXPECT_THROW(write_png_rgb(dir + "/frame_0001.png", Image{2, 2, std::vector<std::uint8_t>(12)}),
+               Error);
+  EXPECT_FALSE(fs::exists(dir + "/frame_0001.png.part"));
+  fs::create_directories(dir + "/run.toml/x");
+  EXPECT_THROW(write_run_record(dir + "/run.toml", RunRecord{}), Error);
+  EXPECT_FALSE(fs::exists(dir + "/run.toml.part"));
+}
+
 // A grid whose estimate passes the memory limit (here a small one, injected) is refused at
 // cloth.grid with the estimate and the limit, at once, with exit status 2.
 TEST(SceneErrors, RefusesAGridLargerThanTheMemoryAllows) {

@@ -66,19 +66,27 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
                        c = m.triangles[3 * t + 2] + 1;
     fmt::format_to(std::back_inserter(out), "f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", a, b, c);
   }
-  // Written beside the target and renamed, so a stopped run never leaves half a frame.
+  // Written beside the target and renamed, so a stopped run never leaves half a frame; a failed
+  // write removes its partial file.
   const std::string tmp = path + ".part";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f)
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
-  if (std::fclose(f) != 0 || !ok)
-    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", tmp, std::strerror(errno)));
+  bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  int error = ok ? 0 : errno;
+  if (std::fclose(f) != 0 && ok) ok = false, error = errno;
+  if (!ok) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path, std::strerror(error)));
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error(ErrorKind::kIo,
-                fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot replace it: {}", path, ec.message()));
+  }
 }
 
 const char* StatsWriter::header() {

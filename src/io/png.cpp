@@ -20,7 +20,8 @@ namespace drape {
 
 namespace {
 
-// Written beside the target and renamed, so that a stopped run never leaves half a picture.
+// Written beside the target and renamed, so that a stopped run never leaves half a picture; a
+// failed write removes its partial file.
 void write_png(const std::string& path, int width, int height, int channels,
                const std::vector<std::uint8_t>& pixels) {
   if (width <= 0 || height <= 0 ||
@@ -28,13 +29,16 @@ void write_png(const std::string& path, int width, int height, int channels,
     throw Error(ErrorKind::kIo, fmt::format("{}: bad image size {} x {}", path, width, height));
   const std::string tmp = path + ".part";
   stbi_write_png_compression_level = 5;  // of 9: a little larger, twice as fast as the default 8
-  if (!stbi_write_png(tmp.c_str(), width, height, channels, pixels.data(), width * channels))
-    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write the PNG", tmp));
-  std::error_code ec;
+  std::error_code ec, ignored;
+  if (!stbi_write_png(tmp.c_str(), width, height, channels, pixels.data(), width * channels)) {
+    std::filesystem::remove(tmp, ignored);  // no partial file left behind
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write the PNG", path));
+  }
   std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error(ErrorKind::kIo,
-                fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+  if (ec) {
+    std::filesystem::remove(tmp, ignored);
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot replace it: {}", path, ec.message()));
+  }
 }
 
 }  // namespace

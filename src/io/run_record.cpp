@@ -37,16 +37,23 @@ void write_run_record(const std::string& path, const RunRecord& r) {
   std::ostringstream text;
   text << "# What made this folder (drape run); `drape render` reads it.\n" << t << "\n";
   const std::string tmp = path + ".part";
+  std::error_code ec, ignored;
+  bool ok = false;
   {
     std::ofstream out(tmp, std::ios::binary);
     out << text.str();
-    if (!out) throw Error(ErrorKind::kIo, fmt::format("{}: cannot write", tmp));
+    out.close();
+    ok = bool(out);
   }
-  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(tmp, ignored);  // no partial file left behind
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot write", path));
+  }
   std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error(ErrorKind::kIo,
-                fmt::format("{}: cannot rename to {}: {}", tmp, path, ec.message()));
+  if (ec) {
+    std::filesystem::remove(tmp, ignored);
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot replace it: {}", path, ec.message()));
+  }
 }
 
 RunRecord read_run_record(const std::string& path) {
