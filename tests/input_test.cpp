@@ -218,6 +218,41 @@ TEST(Output, AFailedFrameWriteLeavesNoPartialFile) {
   EXPECT_FALSE(fs::exists(dir + "/run.toml.part"));
 }
 
+const char* kTinyRun =
+    "corner --frames 2 --set cloth.grid=[6,6] --set simulation.substeps=5 --set "
+    "render.width=32 --set render.height=32 --quiet";
+
+// --force replaces what `drape run` writes (its list) and nothing else: not the lab's
+// shadow.png or frame_rest.obj, not a frame_mine.obj.
+TEST(Cli, ForceReplacesExactlyTheFilesRunWrites) {
+  const std::string dir = scratch_dir("cli_force_exact");
+  for (const char* mine : {"shadow.png", "frame_rest.obj", "frame_mine.obj", "notes.txt",
+                           "frame_12.obj", "render/mine.png"}) {
+    fs::create_directories(fs::path(dir + "/" + mine).parent_path());
+    write_text(dir + "/" + mine, "mine");
+  }
+  for (const char* stale :
+       {"frame_0099.obj", "frame_0003.obj.part", "video.mp4", "tears.csv", "render/frame_0007.png"})
+    write_text(dir + "/" + stale, "stale");
+  const CliResult refused = run_cli(fmt::format("run {} --out {}", kTinyRun, dir));
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.output.find("frame_NNNN.obj, stats.csv"), std::string::npos) << refused.output;
+  const CliResult r = run_cli(fmt::format("run {} --out {} --force", kTinyRun, dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* mine : {"shadow.png", "frame_rest.obj", "frame_mine.obj", "notes.txt",
+                           "frame_12.obj", "render/mine.png"})
+    EXPECT_TRUE(fs::exists(dir + "/" + mine)) << mine;
+  for (const char* stale :
+       {"frame_0099.obj", "frame_0003.obj.part", "video.mp4", "tears.csv", "render/frame_0007.png"})
+    EXPECT_FALSE(fs::exists(dir + "/" + stale)) << stale;
+  EXPECT_TRUE(fs::exists(dir + "/frame_0002.obj"));
+  // The help says the same list.
+  const CliResult help = run_cli("run --help");
+  EXPECT_NE(help.output.find("frame_NNNN.obj, stats.csv, tears.csv, run.toml, preview.png,"),
+            std::string::npos)
+      << help.output;
+}
+
 // A grid whose estimate passes the memory limit (here a small one, injected) is refused at
 // cloth.grid with the estimate and the limit, at once, with exit status 2.
 TEST(SceneErrors, RefusesAGridLargerThanTheMemoryAllows) {

@@ -78,7 +78,7 @@ int lab_drape(const DrapeOptions& o) {
   const std::filesystem::path dir = o.out.empty()
                                         ? std::filesystem::path("out") / ("lab-drape-" + o.material)
                                         : std::filesystem::path(o.out);
-  prepare_output(dir, o.force);
+  prepare_output(dir, o.force, kLabDrapeOutputs);
   const DrapeResult r = drape_test(setup);
   const Settings& s = r.scene;
   fmt::print("Cusick drape test: specimen {} mm on a {} mm support disk\n", setup.specimen * 1e3,

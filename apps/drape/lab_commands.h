@@ -9,9 +9,22 @@ namespace drape::cli {
 
 int list_materials();
 
+// The files a command writes into its output folder: the only ones --force replaces (with
+// their ".part" temporaries), and the list its help and the README give. NNNN is a frame
+// number, 4 digits or more (frame_file_name).
+inline const std::vector<std::string> kRunOutputs = {
+    "frame_NNNN.obj",       "stats.csv", "tears.csv", "run.toml", "preview.png", "video.mp4",
+    "render/frame_NNNN.png"};
+inline const std::vector<std::string> kLabDrapeOutputs = {"shadow.png", "frame_rest.obj"};
+// "frame_NNNN.obj, stats.csv, ..." for messages and help.
+std::string output_list(const std::vector<std::string>& outputs);
+// The frame number of a file named "frame_NNNN" + suffix (".obj"), or -1 for any other name.
+int frame_number(const std::string& name, const std::string& suffix);
+
 // Makes `dir` ready for outputs: created if missing; if not empty, refused unless `force`, and
-// then only drape's own files in it are removed (main.cpp).
-void prepare_output(const std::filesystem::path& dir, bool force);
+// then only the files in `outputs` are removed from it, nothing else (main.cpp).
+void prepare_output(const std::filesystem::path& dir, bool force,
+                    const std::vector<std::string>& outputs);
 // Makes `dir` (a run folder's render/) ready for pictures: created if missing, and drape's own
 // frame_NNNN.png in it removed; nothing else is touched.
 void prepare_pictures(const std::filesystem::path& dir);

@@ -52,24 +52,49 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
   return out;
 }
 
-bool is_drape_output(const fs::path& p) {
-  const std::string name = p.filename().string();
-  return name == "stats.csv" || name == "tears.csv" || name == "shadow.png" ||
-         name == "preview.png" || name == "run.toml" || name == "video.mp4" ||
-         (name.starts_with("frame_") && (name.ends_with(".obj") || name.ends_with(".obj.part")));
+// Whether `name` is the file `pattern` names ("frame_NNNN.obj": any frame number) or its
+// ".part" temporary.
+bool is_output(const std::string& name, const std::string& pattern) {
+  const std::string base = name.ends_with(".part") ? name.substr(0, name.size() - 5) : name;
+  const std::size_t n = pattern.find("NNNN");
+  if (n == std::string::npos) return base == pattern;
+  return cli::frame_number(base, pattern.substr(n + 4)) >= 0;
 }
 
-bool is_drape_picture(const fs::path& p) {
-  const std::string name = p.filename().string();
-  return name.starts_with("frame_") && (name.ends_with(".png") || name.ends_with(".png.part"));
+// Removes the regular files of `dir` that `patterns` name (those without a folder part).
+void remove_outputs(const fs::path& dir, const std::vector<std::string>& patterns) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    if (std::any_of(patterns.begin(), patterns.end(), [&](const std::string& p) {
+          return p.find('/') == std::string::npos && is_output(name, p);
+        }))
+      fs::remove(entry.path());
+  }
 }
 
 }  // namespace
 
+std::string cli::output_list(const std::vector<std::string>& outputs) {
+  std::string list;
+  for (const std::string& o : outputs) list += (list.empty() ? "" : ", ") + o;
+  return list;
+}
+
+int cli::frame_number(const std::string& name, const std::string& suffix) {
+  const std::string prefix = "frame_";
+  if (name.size() < prefix.size() + 4 + suffix.size() || !name.starts_with(prefix) ||
+      !name.ends_with(suffix))
+    return -1;
+  const std::string digits =
+      name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stoi(digits);
+}
+
 // An empty or new folder is used as is. A non-empty one is refused unless --force, and then
-// only drape's own files in it (frame_*.obj, stats.csv, tears.csv, shadow.png) are removed; nothing
-// else is touched.
-void cli::prepare_output(const fs::path& dir, bool force) {
+// only the command's own files in it (`outputs`) are removed; nothing else is touched.
+void cli::prepare_output(const fs::path& dir, bool force, const std::vector<std::string>& outputs) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw Error(ErrorKind::kIo, fmt::format("{}: exists and is not a folder", dir.string()));
@@ -77,11 +102,12 @@ void cli::prepare_output(const fs::path& dir, bool force) {
     if (!force)
       throw Error(ErrorKind::kIo,
                   fmt::format("{}: the output folder is not empty; pass --force to replace the "
-                              "drape outputs in it, or choose another with --out DIR",
-                              dir.string()));
-    for (const auto& entry : fs::directory_iterator(dir))
-      if (entry.is_regular_file() && is_drape_output(entry.path())) fs::remove(entry.path());
-    if (fs::is_directory(dir / "render", ec)) cli::prepare_pictures(dir / "render");
+                              "drape outputs in it ({}), or choose another with --out DIR",
+                              dir.string(), output_list(outputs)));
+    remove_outputs(dir, outputs);
+    if (std::find(outputs.begin(), outputs.end(), "render/frame_NNNN.png") != outputs.end() &&
+        fs::is_directory(dir / "render", ec))
+      cli::prepare_pictures(dir / "render");
   }
   fs::create_directories(dir, ec);
   if (ec)
@@ -93,8 +119,7 @@ void cli::prepare_pictures(const fs::path& dir) {
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir, ec))
     throw Error(ErrorKind::kIo, fmt::format("{}: cannot create the folder", dir.string()));
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && is_drape_picture(entry.path())) fs::remove(entry.path());
+  remove_outputs(dir, {"frame_NNNN.png"});
 }
 
 namespace {
@@ -226,7 +251,7 @@ int run(const RunOptions& o) {
   const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
   const fs::path dir = output_dir(o, settings);
   Simulation sim(settings);  // validates the model before anything is written
-  prepare_output(dir, o.force);
+  prepare_output(dir, o.force, cli::kRunOutputs);
   if (!o.quiet)
     fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
                settings.name, settings.source, sim.model().particle_count,
@@ -376,7 +401,9 @@ CLI::App* add_run(CLI::App& app, RunOptions& run_opts) {
       ->check(CLI::PositiveNumber);
   run_cmd->add_option("--set,-s", run_opts.sets,
                       "override a scene key: key.path=value (repeatable)");
-  run_cmd->add_flag("--force,-f", run_opts.force, "replace drape outputs in a non-empty folder");
+  run_cmd->add_flag("--force,-f", run_opts.force,
+                    fmt::format("replace drape's outputs in a non-empty folder ({}), nothing else",
+                                cli::output_list(cli::kRunOutputs)));
   run_cmd->add_flag("--quiet,-q", run_opts.quiet, "no progress bar and no summary");
   run_cmd->add_flag("--render,-r", run_opts.render,
                     "also render every written frame to render/frame_NNNN.png and, with "
@@ -474,7 +501,9 @@ std::pair<CLI::App*, CLI::App*> add_lab(CLI::App& app, cli::CantileverOptions& c
   drape_cmd->add_option("--out,-o", drape_opts.out,
                         "folder for the shadow PNG and final OBJ (default out/lab-drape-MATERIAL)");
   drape_cmd->add_flag("--force,-f", drape_opts.force,
-                      "replace drape outputs in a non-empty folder");
+                      fmt::format("replace the test's outputs in a non-empty folder ({}), "
+                                  "nothing else",
+                                  cli::output_list(cli::kLabDrapeOutputs)));
   drape_cmd->add_option("--set,-s", drape_opts.sets,
                         "override a key of the generated scene: key.path=value");
   return {cantilever_cmd, drape_cmd};
