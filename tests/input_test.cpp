@@ -222,6 +222,29 @@ const char* kTinyRun =
     "corner --frames 2 --set cloth.grid=[6,6] --set simulation.substeps=5 --set "
     "render.width=32 --set render.height=32 --quiet";
 
+// run.toml says a billion frames; the folder holds three. render lists the folder.
+TEST(Render, RenderListsTheFolderInsteadOfTryingEveryFrameNumber) {
+  const std::string dir = scratch_dir("render_lists_folder");
+  ASSERT_EQ(run_cli(fmt::format("run {} --out {}", kTinyRun, dir)).code, 0);
+  std::ifstream in(dir + "/run.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string record = text.str();
+  const std::size_t at = record.find("frames = 2");
+  ASSERT_NE(at, std::string::npos) << record;
+  record.replace(at, 10, "frames = 999999999");
+  write_text(dir + "/run.toml", record);
+  write_text(dir + "/frame_mine.obj", "not a frame");  // not frame_NNNN.obj: not read
+  const auto begin = std::chrono::steady_clock::now();
+  const CliResult r = run_cli(fmt::format("render {} --no-video", dir));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LT(seconds, 30.0);
+  EXPECT_NE(r.output.find("rendering 3 frames"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/render/frame_0002.png"));
+}
+
 // --force replaces what `drape run` writes (its list) and nothing else: not the lab's
 // shadow.png or frame_rest.obj, not a frame_mine.obj.
 TEST(Cli, ForceReplacesExactlyTheFilesRunWrites) {

@@ -123,9 +123,13 @@ int render_folder(const RenderOptions& o) {
   Settings settings = load_scene(record.scene, sets);
   if (o.width > 0) settings.render.width = o.width;
   if (o.height > 0) settings.render.height = o.height;
+  // The frames in the folder, listed (not every number up to run.toml's `frames` tried).
   std::vector<int> frames;
-  for (int f = 0; f <= record.frames; f += record.every)
-    if (fs::exists(dir / frame_file_name(f), ec)) frames.push_back(f);
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (const int f = frame_number(entry.path().filename().string(), ".obj");
+        f >= 0 && entry.is_regular_file(ec))
+      frames.push_back(f);
+  std::sort(frames.begin(), frames.end());
   if (frames.empty())
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no frame_NNNN.obj files to render (was the run made with "
