@@ -233,7 +233,7 @@ int run(const RunOptions& o) {
   const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
   const fs::path dir = output_dir(o, settings);
   Simulation sim(settings);  // validates the model before anything is written
-  prepare_output(dir, o.force);
+  prepare_output(dir, o.force, kRunOutputs);
   if (!o.quiet)
     fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
                settings.name, settings.source, sim.model().particle_count,

@@ -9,9 +9,15 @@
 #include "model/selectors.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 namespace drape {
@@ -78,6 +84,11 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   TableReader r(t, "simulation", source);
   r.read("duration", s.duration, Range::closed(1e-6, 1e6));
   r.read("fps", s.fps, Range::closed(1, 10000));
+  if (const double frames = std::round(s.duration * double(s.fps)); frames > detail::kMaxFrames)
+    r.fail(r.has("duration") ? "duration" : "fps",
+           fmt::format("{:g} s at {} fps is {:g} frames; a run has at most {} (shorten "
+                       "simulation.duration or lower simulation.fps)",
+                       s.duration, s.fps, frames, detail::kMaxFrames));
   r.read("substeps", s.substeps, Range::closed(1, 1000000));
   r.read("solver", s.solver, solver_names());
   r.read("gravity", s.gravity);
@@ -252,16 +263,58 @@ void check_inextensible(const toml::table& root, const Settings& s) {
   }
 }
 
+bool overridden(const std::vector<Override>& overrides, std::string_view path) {
+  return std::any_of(overrides.begin(), overrides.end(),
+                     [&](const Override& o) { return o.path == path; });
+}
+
+// Prints a note to stderr, once per process for the same text.
+void note_once(const std::string& text) {
+  static std::mutex mutex;
+  static std::set<std::string> printed;
+  const std::lock_guard lock(mutex);
+  if (printed.insert(text).second) fmt::print(stderr, "drape: note: {}\n", text);
+}
+
+const std::vector<std::string> kThresholdKeys = {"max_force", "max_strain"};
+const std::vector<std::string> kProgressiveKeys = {"strength", "strength_warp", "strength_weft",
+                                                   "max_per_step", "crack_speed"};
+
 void read_tearing(const toml::table& t, const std::string& source, const MaterialSettings& m,
-                  TearingSettings& tear) {
+                  const std::vector<Override>& overrides, TearingSettings& tear) {
   TableReader r(t, "tearing", source);
   tear.enabled = true;  // writing a [tearing] section turns it on unless enabled = false
   r.read("enabled", tear.enabled);
   // Without a model key, the keys written choose: max_force / max_strain are the threshold
   // rule's, anything else is progressive (the default).
   std::string model = r.has("max_force") || r.has("max_strain") ? "threshold" : "progressive";
+  const bool inferred = !r.has("model");
   r.read("model", model, {"progressive", "threshold"});
   tear.model = model == "threshold" ? TearingModel::kThreshold : TearingModel::kProgressive;
+  // A model chosen on the command line (--set tearing.model=..., or --set tearing.max_force=...
+  // on a scene that names no model) makes the scene's keys of the other model moot: they are
+  // ignored, with a note, rather than refused at a line the user never wrote.
+  const bool by_override =
+      inferred ? model == "threshold" && std::all_of(kThresholdKeys.begin(), kThresholdKeys.end(),
+                                                     [&](const std::string& k) {
+                                                       return !r.has(k) ||
+                                                              overridden(overrides, "tearing." + k);
+                                                     })
+               : overridden(overrides, "tearing.model");
+  std::vector<std::string> ignored_keys;
+  if (by_override) {
+    std::string ignored;
+    for (const std::string& k : model == "threshold" ? kProgressiveKeys : kThresholdKeys)
+      if (!overridden(overrides, "tearing." + k) && r.has(k)) {  // has(): read, so known
+        ignored_keys.push_back(k);
+        ignored += fmt::format("{}tearing.{}", ignored.empty() ? "" : ", ", k);
+      }
+    if (!ignored.empty())
+      note_once(
+          fmt::format("tearing.model = \"{}\" (set on the command line) ignores the {} "
+                      "model's keys in {}: {}",
+                      model, model == "threshold" ? "progressive" : "threshold", source, ignored));
+  }
   if (tear.model == TearingModel::kThreshold) {
     r.read("max_force", tear.max_force, Range::non_negative());
     r.read("max_strain", tear.max_strain, Range::non_negative());
@@ -279,8 +332,9 @@ void read_tearing(const toml::table& t, const std::string& source, const Materia
     r.read("strength_weft", tear.strength_weft, Range::non_negative());
     r.read("max_per_step", tear.max_per_step, Range::closed(1, 1e9));
     r.read("crack_speed", tear.crack_speed, Range::non_negative());
-    for (const char* key : {"max_force", "max_strain"})
-      if (r.has(key))
+    for (const std::string& key : kThresholdKeys)
+      if (r.has(key) &&
+          std::find(ignored_keys.begin(), ignored_keys.end(), key) == ignored_keys.end())
         r.fail(key,
                "belongs to tearing.model = \"threshold\"; the progressive model reads "
                "strength (N/m)");
@@ -310,6 +364,62 @@ CutSettings read_cut(const toml::table& t, const std::string& section, const std
   if ((c.to - c.from).norm() == 0.0) r.fail("to", "the cut has zero length (to = from)");
   r.finish();
   return c;
+}
+
+// The memory a run may use: the least of the machine's physical memory, the process's address
+// space and data limits (ulimit -v / -d), the cgroup's memory.max (a container's limit) and
+// DRAPE_MEMORY_LIMIT (bytes; a cap of the user's, also how the tests inject a small one).
+double memory_limit() {
+  double limit = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (!(limit > 0.0)) limit = INFINITY;  // unknown: no limit of the machine's
+  for (int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit r{};
+    if (getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+      limit = std::min(limit, double(r.rlim_cur));
+  }
+  if (std::ifstream cgroup("/sys/fs/cgroup/memory.max"); cgroup) {
+    double bytes = 0.0;
+    if (cgroup >> bytes && bytes > 0.0) limit = std::min(limit, bytes);  // "max": no limit
+  }
+  if (const char* cap = std::getenv("DRAPE_MEMORY_LIMIT")) {
+    char* end = nullptr;
+    const double bytes = std::strtod(cap, &end);
+    if (end != cap && *end == '\0' && bytes > 0.0) limit = std::min(limit, bytes);
+  }
+  return limit;
+}
+
+// What a grid cloth's run will hold, estimated up front so that a grid too large for the
+// machine is refused at its key, not ended by std::bad_alloc a minute in. Bytes per particle
+// (its springs, hinges and triangles included), measured as the growth of a one-frame run's
+// peak resident set from a 128^2 to a 384^2 and a 640^2 grid: model, state, step buffers, the
+// solver's own, the OBJ frame's text; self-collision adds its candidate structures. A 4096^2
+// grid is about 25 GB.
+constexpr double kExplicitBytes = 1500.0, kImplicitBytes = 2100.0, kXpbdBytes = 1800.0,
+                 kSelfCollisionBytes = 450.0;
+
+std::string bytes_text(double bytes) {
+  return bytes >= 1e9 ? fmt::format("{:.1f} GB", bytes / 1e9)
+                      : fmt::format("{:.0f} MB", bytes / 1e6);
+}
+
+void check_grid_memory(const toml::table& root, const Settings& s) {
+  if (!s.cloth.is_grid()) return;
+  const double particles = double(s.cloth.nu) * double(s.cloth.nv);
+  const std::string& solver = s.simulation.solver;
+  double per_particle = solver == "implicit-euler" ? kImplicitBytes
+                        : solver == "xpbd"         ? kXpbdBytes
+                                                   : kExplicitBytes;
+  if (s.collision.self) per_particle += kSelfCollisionBytes;
+  const double estimate = particles * per_particle, limit = memory_limit();
+  if (estimate <= limit) return;
+  TableReader r(section_table(root, "cloth", s.source), "cloth", s.source);
+  r.fail("grid", fmt::format("a {} x {} grid ({} particles, solver {}{}) needs about "
+                             "{}, more than the {} this machine allows (physical "
+                             "memory, ulimit, cgroup or DRAPE_MEMORY_LIMIT); use a smaller grid",
+                             s.cloth.nu, s.cloth.nv, std::size_t(particles), solver,
+                             s.collision.self ? ", self-collision" : "", bytes_text(estimate),
+                             bytes_text(limit)));
 }
 
 void read_output(const toml::table& t, const std::string& source, OutputSettings& o) {
@@ -441,7 +551,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   for (std::size_t i = 0; i < motions.size(); ++i)
     s.motions.push_back(read_motion(*motions[i], fmt::format("motion[{}]", i), s));
   if (root.contains("tearing"))
-    read_tearing(section_table(root, "tearing", source), source, s.material, s.tearing);
+    read_tearing(section_table(root, "tearing", source), source, s.material, overrides, s.tearing);
   read_collision(section_table(root, "collision", source), source, s.collision);
   const auto cuts = table_array(root, "cut", source);
   for (std::size_t i = 0; i < cuts.size(); ++i)
@@ -449,6 +559,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   read_output(section_table(root, "output", source), source, s.output);
   read_render(section_table(root, "render", source), source, s.render);
   check_inextensible(root, s);
+  check_grid_memory(root, s);
   return s;
 }
 
