@@ -59,6 +59,7 @@ add_custom_command(
 add_library(drape
   src/io/scene.cpp
   src/io/scene_colliders.cpp
+  src/io/scene_memory.cpp
   src/io/material_library.cpp
   src/io/toml_reader.cpp
   src/io/obj_reader.cpp

@@ -15,6 +15,14 @@ namespace drape::detail {
 // and far from int's limit. More is refused at load, naming the key.
 inline constexpr int kMaxFrames = 10'000'000;
 
+// The table [key] of the scene, or an empty one.
+const toml::table& section_table(const toml::table& root, const std::string& key,
+                                 const std::string& source);
+
+// Refuses, at cloth.grid, a grid whose estimated memory passes what the machine allows
+// (scene_memory.cpp).
+void check_grid_memory(const toml::table& root, const Settings& s);
+
 // [[name]] arrays of tables; a single [name] table is accepted as an array of one.
 std::vector<const toml::table*> table_array(const toml::table& root, const std::string& key,
                                             const std::string& source);
