@@ -8,13 +8,17 @@ FUZZ  ?= build-fuzz
 # Seconds per fuzz target (fuzz/: the scene loader with overrides, the OBJ reader, run.toml).
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build run test test-release test-sanitize test-fuzz fuzz fuzz-build bench format \
+.PHONY: all deps deps-test build run test test-release test-sanitize test-fuzz fuzz fuzz-build bench format \
         format-check clean
 
 all: build
 
 deps:
 	@scripts/install-deps.sh
+
+# What the suite needs beyond the build (real clients such as Blender, Python's test tools).
+deps-test:
+	@scripts/install-deps.sh --test
 
 build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
@@ -25,7 +29,7 @@ run: build
 
 test: test-release test-sanitize test-fuzz
 
-test-release: build
+test-release: build deps-test
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 test-sanitize: deps

@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
 # Installs the Debian packages drape needs, only those missing. Run as root on Debian 12.
+# `--test` adds what only the test suite needs (`make test`, not `make run`).
 set -euo pipefail
 packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev libcli11-dev
           libtinyobjloader-dev libfmt-dev libgtest-dev libbenchmark-dev libbullet-dev libstb-dev
           clang-format libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
           libimgui-dev xvfb xauth ffmpeg
           clang libclang-rt-14-dev libomp-dev)  # the fuzz build: clang, libFuzzer, OpenMP
+# The test suite's real clients and tools, one line per use.
+test_packages=()
+if [ "${1:-}" = "--test" ]; then
+  packages+=("${test_packages[@]}")
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
