@@ -77,6 +77,8 @@ add_library(drape
   src/solvers/verlet.cpp
   src/solvers/implicit_euler.cpp
   src/solvers/xpbd.cpp
+  src/solvers/xpbd_kernel.cpp
+  src/solvers/xpbd_tethers.cpp
   src/solvers/registry.cpp
   src/collision/collide.cpp
   src/collision/box.cpp
@@ -98,6 +100,10 @@ add_library(drape
   src/sim/checkpoint.cpp
   ${DRAPE_ASSETS_CPP})
 add_library(drape::drape ALIAS drape)
+# The XPBD step and its float kernels give the same bits whatever the vector width or the
+# thread's share of a colour: no fused multiply-adds there (solvers/xpbd_kernel.cpp).
+set_source_files_properties(src/solvers/xpbd.cpp src/solvers/xpbd_kernel.cpp PROPERTIES
+                            COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 target_include_directories(drape PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus
                       tinyobjloader::tinyobjloader fmt::fmt OpenMP::OpenMP_CXX)

@@ -8,6 +8,7 @@ add_executable(drape_tests
   simulation_test.cpp
   jacobian_test.cpp
   solvers_test.cpp
+  xpbd_float_test.cpp
   cli_test.cpp
   bending_test.cpp
   lab_test.cpp

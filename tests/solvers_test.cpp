@@ -38,17 +38,19 @@ TEST(ImplicitEuler, UndampedOscillatorDecaysByTheClosedFormFactor) {
 constexpr int kLinks = 20;
 constexpr double kLinkMass = 0.01, kLinkRest = 0.05, kLinkK = 100.0, kG = 9.81;
 
-double chain_elongation(const std::string& solver, double dt, int steps) {
+// `rest_speed`: the fastest a particle may still move at the end (m/s).
+double chain_elongation(const std::string& solver, double dt, int steps,
+                        const SolverOptions& options = {}, double rest_speed = 1e-4) {
   std::vector<Vec3> points;
   for (int i = 0; i <= kLinks; ++i) points.emplace_back(0.0, -kLinkRest * i, 0.0);
   Model model = particles_model(points, kLinkMass);
   for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, kLinkK, 2.0);
-  Integration it(std::move(model), solver, dt, Vec3(0, -kG, 0));
+  Integration it(std::move(model), solver, dt, Vec3(0, -kG, 0), options);
   it.state.inv_mass[0] = 0.0;
   for (int i = 0; i < steps; ++i) it.step();
   double speed = 0.0;
   for (double v : it.state.vy) speed = std::max(speed, std::abs(v));
-  EXPECT_LT(speed, 1e-4) << solver << ": not at rest";
+  EXPECT_LT(speed, rest_speed) << solver << ": not at rest";
   return -it.state.y[kLinks] - kLinkRest * kLinks;
 }
 
@@ -57,11 +59,18 @@ TEST(Chain, ImplicitEulerElongationWithinOnePercent) {
   EXPECT_NEAR(chain_elongation("implicit-euler", 1.0 / 60.0, 60 * 20), expected, 0.01 * expected);
 }
 
+// In double precision the chain comes to rest; in float (the default) it stops at the float
+// sweeps' noise floor: a position is known to an ulp of the chain's 1.2 m length (1.2e-7 m),
+// and v = dx / h turns that into about 6e-4 m/s at h = 1/4800 s. The elongation is the same.
 TEST(Chain, XpbdElongationWithinTwoPercentAtDefaultSettings) {
   const SimulationSettings defaults;  // 60 fps x 80 substeps, 1 iteration
   const double expected = kLinkMass * kG * kLinks * (kLinks + 1) / (2.0 * kLinkK);
-  const double got = chain_elongation("xpbd", defaults.dt(), defaults.fps * defaults.substeps * 20);
-  EXPECT_NEAR(got, expected, 0.02 * expected);
+  const int steps = defaults.fps * defaults.substeps * 20;
+  SolverOptions reference;
+  reference.double_precision = true;
+  EXPECT_NEAR(chain_elongation("xpbd", defaults.dt(), steps, reference), expected, 0.02 * expected);
+  const double floor = 2.0 * std::ldexp(1.2, -23) / defaults.dt();  // two ulps a step
+  EXPECT_NEAR(chain_elongation("xpbd", defaults.dt(), steps, {}, floor), expected, 0.02 * expected);
 }
 
 // A stiff sheet (5000 N/m, 0.2 kg/m^2, 70 x 70) held along its top edge, at 60 frames per

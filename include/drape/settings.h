@@ -26,6 +26,9 @@ struct SimulationSettings {
   // xpbd: long-range attachments (Kim, Chentanez & Mueller 2012): each particle stays within
   // its rest distance of the nearest pinned particle, which holds inextensible cloth at few sweeps.
   bool tethers = false;
+  // xpbd: the precision of the constraint sweeps, "float" (SIMD batches twice as wide) or
+  // "double"; the state, time and energies are double either way.
+  std::string precision = "float";
 
   double dt() const { return 1.0 / (double(fps) * double(substeps)); }
   int frame_count() const;  // frames in `duration` (rounded to nearest)

@@ -97,6 +97,7 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   r.read("cg_max_iterations", s.cg_max_iterations, Range::closed(1, 100000));
   r.read("iterations", s.iterations, Range::closed(1, 10000));
   r.read("tethers", s.tethers);
+  r.read("precision", s.precision, {"float", "double"});
   if (s.tethers && s.solver != "xpbd")
     r.fail("tethers",
            fmt::format("tethers are constraints of simulation.solver = \"xpbd\", not of {}",

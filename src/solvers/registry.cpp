@@ -23,13 +23,19 @@ std::unique_ptr<Solver> make(const SolverOptions& options) {
     return std::make_unique<T>();
 }
 
+// XPBD's sweeps in the precision asked for.
+std::unique_ptr<Solver> make_xpbd(const SolverOptions& options) {
+  if (options.double_precision) return std::make_unique<Xpbd<double>>(options);
+  return std::make_unique<Xpbd<float>>(options);
+}
+
 const SolverEntry kSolvers[] = {
     {"symplectic-euler", "semi-implicit Euler, the report's (default)", make<SymplecticEuler>},
     {"explicit-euler", "forward Euler, first order, gains energy", make<ExplicitEuler>},
     {"verlet", "velocity Verlet, second order", make<VelocityVerlet>},
     {"implicit-euler", "backward Euler with filtered PCG (Baraff-Witkin), large steps",
      make<ImplicitEuler>},
-    {"xpbd", "extended position-based dynamics, coloured constraints, small steps", make<Xpbd>},
+    {"xpbd", "extended position-based dynamics, coloured constraints, small steps", make_xpbd},
 };
 
 }  // namespace
@@ -40,7 +46,7 @@ std::span<const SolverEntry> solver_registry() {
 
 SolverOptions SolverOptions::from(const SimulationSettings& simulation) {
   return {simulation.cg_tolerance, simulation.cg_max_iterations, simulation.iterations,
-          simulation.tethers};
+          simulation.tethers, simulation.precision == "double"};
 }
 
 std::unique_ptr<Solver> make_solver(std::string_view name, const SolverOptions& options) {

@@ -86,10 +86,11 @@ struct StepContext {
 // The knobs of the solvers that iterate, from [simulation]; each solver keeps those it uses
 // when it is made (make_solver).
 struct SolverOptions {
-  double cg_tolerance = 1e-6;   // implicit Euler: relative residual at which CG stops
-  int cg_max_iterations = 500;  // implicit Euler: CG iteration cap per step
-  int iterations = 1;           // xpbd: constraint iterations per step
-  bool tethers = false;         // xpbd: long-range attachments to the kinematic particles
+  double cg_tolerance = 1e-6;     // implicit Euler: relative residual at which CG stops
+  int cg_max_iterations = 500;    // implicit Euler: CG iteration cap per step
+  int iterations = 1;             // xpbd: constraint iterations per step
+  bool tethers = false;           // xpbd: long-range attachments to the kinematic particles
+  bool double_precision = false;  // xpbd: double sweeps instead of float
 
   static SolverOptions from(const SimulationSettings& simulation);
 };

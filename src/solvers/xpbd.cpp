@@ -28,10 +28,10 @@
 #include "model/angle_spring.h"
 #include "model/dihedral.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <queue>
 
 namespace drape {
 
@@ -41,7 +41,7 @@ namespace {
 // no free colour below 64 go to a last colour, solved serially. `vertices(k, out)` writes the
 // particles of item k and returns how many.
 template <class Vertices>
-Xpbd::Colouring colour_greedy(std::size_t particles, std::size_t items, Vertices vertices) {
+detail::Colouring colour_greedy(std::size_t particles, std::size_t items, Vertices vertices) {
   std::vector<std::uint64_t> used(particles, 0);
   std::vector<int> colour(items, 0);
   int colours = 0;
@@ -58,7 +58,7 @@ Xpbd::Colouring colour_greedy(std::size_t particles, std::size_t items, Vertices
       for (int j = 0; j < nv; ++j) used[std::size_t(v[j])] |= std::uint64_t(1) << c;
     colours = std::max(colours, c + 1);
   }
-  Xpbd::Colouring out;
+  detail::Colouring out;
   out.offset.assign(std::size_t(colours) + 1, 0);
   for (int c : colour) ++out.offset[std::size_t(c) + 1];
   for (int c = 0; c < colours; ++c) out.offset[std::size_t(c) + 1] += out.offset[std::size_t(c)];
@@ -74,7 +74,7 @@ Xpbd::Colouring colour_greedy(std::size_t particles, std::size_t items, Vertices
 // among the threads, the overflow colour on one thread, a barrier after each colour. `kernel(k)`
 // takes a position in the colour order.
 template <class Kernel>
-void for_each_colour(const Xpbd::Colouring& groups, Kernel kernel) {
+void for_each_colour(const detail::Colouring& groups, Kernel kernel) {
   const std::size_t colours = groups.offset.size() - 1;
   for (std::size_t c = 0; c < colours; ++c) {
     const std::ptrdiff_t begin = groups.offset[c], end = groups.offset[c + 1];
@@ -88,35 +88,77 @@ void for_each_colour(const Xpbd::Colouring& groups, Kernel kernel) {
   }
 }
 
-}  // namespace
+// Within the step's parallel region (or serially outside one): each colour's whole batches
+// shared out among the threads in contiguous ranges, the overflow colour slot by slot on one
+// thread, a barrier after each colour. `kernel(begin, end)` takes a range of slots.
+template <class Real, class Kernel>
+void for_each_batch(const detail::DistanceTable<Real>& t, Kernel kernel) {
+  const std::ptrdiff_t threads = omp_get_num_threads(), me = omp_get_thread_num();
+  for (std::size_t c = 0; c < t.colours(); ++c) {
+    const std::ptrdiff_t begin = t.offset[c], end = t.offset[c + 1];
+    if (int(c) == t.serial) {
+#pragma omp single
+      for (std::ptrdiff_t k = begin; k < end; ++k) kernel(k, k + 1);
+      continue;  // the single's barrier
+    }
+    const std::ptrdiff_t batches = (end - begin) / detail::kLanes;
+    const std::ptrdiff_t lo = begin + detail::kLanes * (batches * me / threads);
+    const std::ptrdiff_t hi = begin + detail::kLanes * (batches * (me + 1) / threads);
+    if (lo < hi) kernel(lo, hi);
+#pragma omp barrier
+  }
+}
 
-void Xpbd::prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) {
-  const std::size_t n = model.particle_count, e = model.springs.size(), nh = model.hinges.size();
-  springs_ = colour_greedy(n, e, [&](std::size_t k, std::int32_t* v) {
+// The springs in colour order, each colour sorted by its first particle (a sweep then walks the
+// particles in order) and padded with inactive slots on the dummy particle to whole batches.
+template <class Real>
+detail::DistanceTable<Real> distance_table(const Model& model) {
+  const std::size_t n = model.particle_count, e = model.springs.size();
+  detail::Colouring colours = colour_greedy(n, e, [&](std::size_t k, std::int32_t* v) {
     v[0] = model.springs.a[k], v[1] = model.springs.b[k];
     return 2;
   });
-  // Within a colour, springs by their first particle: a sweep then walks the particles in order.
-  for (std::size_t c = 0; c + 1 < springs_.offset.size(); ++c) {
-    if (int(c) == springs_.serial) continue;  // the overflow colour keeps its Gauss-Seidel order
-    const auto first = [&](std::int32_t k) {
-      return std::min(model.springs.a[std::size_t(k)], model.springs.b[std::size_t(k)]);
-    };
-    std::stable_sort(springs_.order.begin() + springs_.offset[c],
-                     springs_.order.begin() + springs_.offset[c + 1],
-                     [&](std::int32_t i, std::int32_t j) { return first(i) < first(j); });
+  const auto first = [&](std::int32_t k) {
+    return std::min(model.springs.a[std::size_t(k)], model.springs.b[std::size_t(k)]);
+  };
+  detail::DistanceTable<Real> t;
+  t.serial = colours.serial;
+  t.offset.push_back(0);
+  for (std::size_t c = 0; c + 1 < colours.offset.size(); ++c) {
+    const auto begin = colours.order.begin() + colours.offset[c],
+               end = colours.order.begin() + colours.offset[c + 1];
+    // The overflow colour keeps its Gauss-Seidel order.
+    if (int(c) != colours.serial)
+      std::stable_sort(begin, end,
+                       [&](std::int32_t i, std::int32_t j) { return first(i) < first(j); });
+    for (auto it = begin; it != end; ++it) {
+      const auto sp = std::size_t(*it);
+      t.spring.push_back(std::int32_t(sp));
+      t.a.push_back(model.springs.a[sp]), t.b.push_back(model.springs.b[sp]);
+      t.rest.push_back(Real(model.springs.rest[sp]));
+    }
+    while (t.spring.size() % std::size_t(detail::kLanes) != 0) {
+      t.spring.push_back(-1);
+      t.a.push_back(std::int32_t(n)), t.b.push_back(std::int32_t(n));
+      t.rest.push_back(Real(0));
+    }
+    t.offset.push_back(std::int32_t(t.spring.size()));
   }
+  t.alpha.assign(t.spring.size(), Real(-1));
+  t.damping.assign(t.spring.size(), Real(0));
+  t.lambda.assign(t.spring.size(), Real(0));
+  return t;
+}
+
+}  // namespace
+
+template <class Real>
+void Xpbd<Real>::prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) {
+  const std::size_t n = model.particle_count, e = model.springs.size(), nh = model.hinges.size();
+  springs_ = distance_table<Real>(model);
   spring_slot_.assign(e, 0);
-  slot_a_.resize(e), slot_b_.resize(e), slot_rest_.resize(e);
-  for (std::size_t k = 0; k < e; ++k) {
-    const auto sp = std::size_t(springs_.order[k]);
-    spring_slot_[sp] = std::int32_t(k);
-    slot_a_[k] = model.springs.a[sp], slot_b_[k] = model.springs.b[sp];
-    slot_rest_[k] = model.springs.rest[sp];
-  }
-  slot_alpha_.assign(e, 0.0);
-  slot_damping_.assign(e, 0.0);
-  slot_lambda_.assign(e, 0.0);
+  for (std::size_t k = 0; k < springs_.spring.size(); ++k)
+    if (springs_.spring[k] >= 0) spring_slot_[std::size_t(springs_.spring[k])] = std::int32_t(k);
   hinges_ = colour_greedy(n, nh, [&](std::size_t k, std::int32_t* v) {
     v[0] = model.hinges.a[k], v[1] = model.hinges.b[k], v[2] = model.hinges.c[k],
     v[3] = model.hinges.d[k];
@@ -131,113 +173,15 @@ void Xpbd::prepare(const Model& model, const Kinematics& kinematics, StepContext
   hinge_alpha_.assign(nh, 0.0);
   compliance_dt_ = -1.0;
   for (auto* v : {&px_, &py_, &pz_}) v->assign(n, 0.0);
-  pos_.assign(4 * n, 0.0);
-  vel_.assign(4 * n, 0.0);
+  fp_.resize(n);
   build_tethers(model, kinematics, ctx);
 }
 
-// Long-range attachments (Kim, Chentanez & Mueller 2012): each particle is tied to the pinned
-// or scripted particles (to all of them when there are at most kMaxAnchors, else to the nearest
-// along the cloth) and may be no farther from each than their distance at rest. On a whole
-// rectangular sheet (flat and convex) that distance is the straight one; on a shaped or mesh
-// cloth it is the shortest path along the structural and shear springs, longer than the true
-// geodesic (so the tether is slack, never too tight). Two pins as far apart as the cloth between
-// them is long then hold that edge straight, which no number of sweeps can do.
-void Xpbd::build_tethers(const Model& m, const Kinematics& kinematics, const StepContext& ctx) {
-  constexpr std::size_t kMaxAnchors = 8;
-  tether_begin_.clear(), tether_particle_.clear(), tether_anchor_.clear(), tether_length_.clear();
-  if (!tethers_) return;
-  const std::size_t n = m.particle_count;
-  const std::vector<std::int32_t> anchors = kinematics.anchors();
-  if (anchors.empty()) return;
-  // Shortest paths along the springs from a set of sources: distance and nearest source.
-  const auto dijkstra = [&](const std::vector<std::int32_t>& sources, std::vector<double>& dist,
-                            std::vector<std::int32_t>& source) {
-    dist.assign(n, std::numeric_limits<double>::infinity());
-    source.assign(n, -1);
-    using Entry = std::pair<double, std::int32_t>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-    for (std::int32_t p : sources) {
-      dist[std::size_t(p)] = 0.0, source[std::size_t(p)] = p;
-      queue.emplace(0.0, p);
-    }
-    while (!queue.empty()) {
-      const auto [d, i] = queue.top();
-      queue.pop();
-      if (d > dist[std::size_t(i)]) continue;
-      for (std::int32_t k = ctx.adjacency_offset[std::size_t(i)];
-           k < ctx.adjacency_offset[std::size_t(i) + 1]; ++k) {
-        const auto e = std::size_t(ctx.adjacency[std::size_t(k)] >> 1);
-        if (m.springs.kind[e] == SpringKind::kBending) continue;
-        const std::int32_t j = m.springs.a[e] == i ? m.springs.b[e] : m.springs.a[e];
-        const double dj = d + m.springs.rest[e];
-        if (dj < dist[std::size_t(j)]) {
-          dist[std::size_t(j)] = dj, source[std::size_t(j)] = source[std::size_t(i)];
-          queue.emplace(dj, j);
-        }
-      }
-    }
-  };
-  // Per particle, its anchors and the rest distance to each (inf: not connected).
-  const bool all = anchors.size() <= kMaxAnchors;
-  const std::size_t per = all ? anchors.size() : 1;
-  std::vector<std::int32_t> anchor(n * per, -1);
-  std::vector<double> length(n * per, std::numeric_limits<double>::infinity());
-  std::vector<double> dist;
-  std::vector<std::int32_t> source;
-  for (std::size_t a = 0; a < per; ++a) {
-    dijkstra(all ? std::vector<std::int32_t>{anchors[a]} : anchors, dist, source);
-    for (std::size_t i = 0; i < n; ++i)
-      anchor[i * per + a] = source[i], length[i * per + a] = dist[i];
-  }
-  const bool convex = m.grid_nu > 0 && m.grid_index.empty();
-  std::vector<std::uint8_t> is_anchor(n, 0);
-  for (std::int32_t p : anchors) is_anchor[std::size_t(p)] = 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (is_anchor[i]) continue;
-    bool first = true;
-    for (std::size_t a = 0; a < per; ++a) {
-      const std::int32_t p = anchor[i * per + a];
-      if (p < 0) continue;
-      const auto q = std::size_t(p);
-      const double straight = std::hypot(m.rest_x[i] - m.rest_x[q], m.rest_y[i] - m.rest_y[q],
-                                         m.rest_z[i] - m.rest_z[q]);
-      if (first) {
-        tether_begin_.push_back(std::int32_t(tether_anchor_.size()));
-        tether_particle_.push_back(std::int32_t(i));
-        first = false;
-      }
-      tether_anchor_.push_back(p);
-      tether_length_.push_back(convex ? straight : length[i * per + a]);
-    }
-  }
-  tether_begin_.push_back(std::int32_t(tether_anchor_.size()));
-}
-
-// The distance constraints, colour by colour (Macklin et al. 2016, eq. 18), on the packed
-// particles: both ends of a spring are then two cache lines, not eight.
-void Xpbd::solve_springs() {
-  const std::int32_t* __restrict sa = slot_a_.data();
-  const std::int32_t* __restrict sb = slot_b_.data();
-  const double* __restrict rest = slot_rest_.data();
-  const double* __restrict alpha = slot_alpha_.data();  // 1 / (k h^2), 0 = inextensible
-  double* __restrict lambda = slot_lambda_.data();
-  double* __restrict p = pos_.data();
-  for_each_colour(springs_, [&](std::ptrdiff_t k) {
-    if (alpha[k] < 0.0) return;  // torn, or no stiffness for this kind
-    double* __restrict pa = p + 4 * sa[k];
-    double* __restrict pb = p + 4 * sb[k];
-    const double wa = pa[3], wb = pb[3];
-    if (wa + wb == 0.0) return;
-    const double dx = pa[0] - pb[0], dy = pa[1] - pb[1], dz = pa[2] - pb[2];
-    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
-    if (len < 1e-12) return;
-    const double c = len - rest[k];
-    // dl * u = g * d: one division for the multiplier's step and the direction.
-    const double g = (-c - alpha[k] * lambda[k]) / ((wa + wb + alpha[k]) * len);
-    lambda[k] += g * len;
-    pa[0] += wa * g * dx, pa[1] += wa * g * dy, pa[2] += wa * g * dz;
-    pb[0] -= wb * g * dx, pb[1] -= wb * g * dy, pb[2] -= wb * g * dz;
+// The distance constraints, colour by colour, in SIMD batches (xpbd_kernel.cpp).
+template <class Real>
+void Xpbd<Real>::solve_springs() {
+  for_each_batch(springs_, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    detail::solve_distances(springs_, fp_, begin, end);
   });
 }
 
@@ -245,30 +189,35 @@ void Xpbd::solve_springs() {
 // that radius about the anchor, which does not move (inverse mass 0). Each tether moves one
 // particle, so they run in parallel. They hold while the pins do and until the first tear (a
 // cut changes the distances along the cloth).
-void Xpbd::solve_tethers(const State& s) {
+template <class Real>
+void Xpbd<Real>::solve_tethers(const State& s) {
   if (tether_anchor_.empty() || s.broken_count > 0) return;
   const std::ptrdiff_t groups = std::ptrdiff_t(tether_begin_.size()) - 1;
-  double* __restrict p = pos_.data();
+  Real* __restrict x = fp_.x.data();
+  Real* __restrict y = fp_.y.data();
+  Real* __restrict z = fp_.z.data();
+  const Real* __restrict w = fp_.w.data();
 #pragma omp for schedule(static)
   for (std::ptrdiff_t g = 0; g < groups; ++g) {  // one particle's tethers, in order
-    double* __restrict pi = p + 4 * tether_particle_[std::size_t(g)];
+    const auto i = std::size_t(tether_particle_[std::size_t(g)]);
+    if (w[i] == Real(0)) continue;  // the particle is held itself
     for (std::int32_t k = tether_begin_[std::size_t(g)]; k < tether_begin_[std::size_t(g) + 1];
          ++k) {
-      const double* __restrict pa = p + 4 * tether_anchor_[std::size_t(k)];
-      if (pi[3] == 0.0) break;     // the particle is held itself
-      if (pa[3] != 0.0) continue;  // the pin let go
-      const double dx = pi[0] - pa[0], dy = pi[1] - pa[1], dz = pi[2] - pa[2];
-      const double len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
+      const auto a = std::size_t(tether_anchor_[std::size_t(k)]);
+      if (w[a] != Real(0)) continue;  // the pin let go
+      const Real dx = x[i] - x[a], dy = y[i] - y[a], dz = z[i] - z[a];
+      const Real len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
       if (len2 <= l * l) continue;
-      const double scale = l / std::sqrt(len2);
-      pi[0] = pa[0] + scale * dx, pi[1] = pa[1] + scale * dy, pi[2] = pa[2] + scale * dz;
+      const Real scale = l / std::sqrt(len2);
+      x[i] = x[a] + scale * dx, y[i] = y[a] + scale * dy, z[i] = z[a] + scale * dz;
     }
   }
 }
 
 // The bending constraint C = theta - theta0 of a hinge, with compliance 1/k (Macklin et al.
 // 2016, eq. 18 with the gradient of model/dihedral.h).
-void Xpbd::solve_hinge(const Model& m, std::int32_t h) {
+template <class Real>
+void Xpbd<Real>::solve_hinge(const Model& m, std::int32_t h) {
   const double alpha = hinge_alpha_[h];
   if (alpha < 0.0) return;
   const std::int32_t v[4] = {m.hinges.a[h], m.hinges.b[h], m.hinges.c[h], m.hinges.d[h]};
@@ -277,26 +226,22 @@ void Xpbd::solve_hinge(const Model& m, std::int32_t h) {
   double theta = 0.0;
   if (!detail::dihedral(x[0], x[1], x[2], x[3], theta, g)) return;
   double w = 0.0;
-  for (int k = 0; k < 4; ++k) w += pos_[4 * std::size_t(v[k]) + 3] * g[k].squaredNorm();
+  for (int k = 0; k < 4; ++k) w += inverse_mass(v[k]) * g[k].squaredNorm();
   if (w == 0.0) return;
   const double dl = (-(theta - m.hinges.rest_angle[h]) - alpha * hinge_lambda_[h]) / (w + alpha);
   hinge_lambda_[h] += dl;
-  for (int k = 0; k < 4; ++k) {
-    const double step = pos_[4 * std::size_t(v[k]) + 3] * dl;
-    double* q = &pos_[4 * std::size_t(v[k])];
-    q[0] += step * g[k].x(), q[1] += step * g[k].y(), q[2] += step * g[k].z();
-  }
+  for (int k = 0; k < 4; ++k) add(v[k], inverse_mass(v[k]) * dl, g[k]);
 }
 
 // An angle spring as three scalar constraints, the components of r = t2 - t1, each with
 // compliance 1/k and its own multiplier, solved one after the other (Gauss-Seidel).
-void Xpbd::solve_angle(const Model& m, std::int32_t k, double h) {
+template <class Real>
+void Xpbd<Real>::solve_angle(const Model& m, std::int32_t k, double h) {
   const double stiffness = m.angles.stiffness[k];
   if (!(stiffness > 0.0)) return;
   const double alpha = 1.0 / (stiffness * h * h);
   const std::int32_t v[3] = {m.angles.a[k], m.angles.b[k], m.angles.c[k]};
-  const double w[3] = {pos_[4 * std::size_t(v[0]) + 3], pos_[4 * std::size_t(v[1]) + 3],
-                       pos_[4 * std::size_t(v[2]) + 3]};
+  const double w[3] = {inverse_mass(v[0]), inverse_mass(v[1]), inverse_mass(v[2])};
   if (w[0] + w[1] + w[2] == 0.0) return;
   for (int axis = 0; axis < 3; ++axis) {
     Vec3 r;
@@ -309,48 +254,30 @@ void Xpbd::solve_angle(const Model& m, std::int32_t k, double h) {
     double& lambda = angle_lambda_[3 * std::size_t(k) + std::size_t(axis)];
     const double dl = (-r[axis] - alpha * lambda) / (wsum + alpha);
     lambda += dl;
-    for (int j = 0; j < 3; ++j) {
-      const double step = w[j] * dl;
-      double* q = &pos_[4 * std::size_t(v[j])];
-      q[0] += step * g[j].x(), q[1] += step * g[j].y(), q[2] += step * g[j].z();
-    }
+    for (int j = 0; j < 3; ++j) add(v[j], w[j] * dl, g[j]);
   }
 }
 
-// Backward Euler of each spring's damping force on its two ends alone: the relative velocity
-// along the spring is multiplied by 1 / (1 + c h (w_a + w_b)), stable for any c and h.
-void Xpbd::damp_springs(double h) {
-  const std::int32_t* __restrict sa = slot_a_.data();
-  const std::int32_t* __restrict sb = slot_b_.data();
-  const double* __restrict damping = slot_damping_.data();
-  const double* __restrict p = pos_.data();
-  double* __restrict v = vel_.data();
-  for_each_colour(springs_, [&](std::ptrdiff_t k) {
-    const double c = damping[k];
-    if (c <= 0.0) return;
-    const std::ptrdiff_t a = 4 * std::ptrdiff_t(sa[k]), b = 4 * std::ptrdiff_t(sb[k]);
-    const double wa = p[a + 3], wb = p[b + 3], w = wa + wb;
-    if (w == 0.0) return;
-    const double dx = p[a] - p[b], dy = p[a + 1] - p[b + 1], dz = p[a + 2] - p[b + 2];
-    const double len2 = dx * dx + dy * dy + dz * dz;
-    if (len2 < 1e-24) return;
-    // With d unnormalised, (v_rel . d) d / |d|^2 is the relative velocity along the spring: no
-    // square root needed.
-    const double rel = (v[a] - v[b]) * dx + (v[a + 1] - v[b + 1]) * dy + (v[a + 2] - v[b + 2]) * dz;
-    const double q = -rel * c * h / ((1.0 + c * h * w) * len2);
-    v[a] += wa * q * dx, v[a + 1] += wa * q * dy, v[a + 2] += wa * q * dz;
-    v[b] -= wb * q * dx, v[b + 1] -= wb * q * dy, v[b + 2] -= wb * q * dz;
+// Each spring's damping on its two ends, colour by colour (xpbd_kernel.cpp).
+template <class Real>
+void Xpbd<Real>::damp_springs(double h) {
+  for_each_batch(springs_, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    detail::damp_distances(springs_, fp_, Real(h), begin, end);
   });
 }
 
 // alpha~ = 1 / (k h^2) per spring, recomputed only when dt changes or a spring tears (k = 0,
 // marked -1); k = inf gives 0, an inextensible constraint. The springs' damping with it.
-void Xpbd::refresh_compliance(const Model& m, const State& s, double h) {
+template <class Real>
+void Xpbd<Real>::refresh_compliance(const Model& m, const State& s, double h) {
   if (h == compliance_dt_ && s.broken_count == compliance_broken_) return;
-  for (std::size_t k = 0; k < slot_alpha_.size(); ++k) {
-    const auto e = std::size_t(springs_.order[k]);
-    slot_alpha_[k] = s.stiffness[e] > 0.0 ? 1.0 / (s.stiffness[e] * h * h) : -1.0;
-    slot_damping_[k] = s.damping[e];
+  springs_.any_damping = false;
+  for (std::size_t k = 0; k < springs_.spring.size(); ++k) {
+    const std::int32_t e = springs_.spring[k];
+    if (e < 0) continue;  // padding
+    springs_.alpha[k] = s.stiffness[e] > 0.0 ? Real(1.0 / (s.stiffness[e] * h * h)) : Real(-1);
+    springs_.damping[k] = Real(s.damping[e]);
+    springs_.any_damping = springs_.any_damping || s.damping[e] > 0.0;
   }
   for (std::size_t k = 0; k < hinge_alpha_.size(); ++k)
     hinge_alpha_[k] = m.hinges.stiffness[k] > 0.0 ? 1.0 / (m.hinges.stiffness[k] * h * h) : -1.0;
@@ -358,8 +285,11 @@ void Xpbd::refresh_compliance(const Model& m, const State& s, double h) {
   compliance_broken_ = s.broken_count;
 }
 
-void Xpbd::predict(const Model& m, State& s, const StepContext& ctx) {
+// v += h g (drag implicit), x_prev = x, and the predicted x + h v into the float positions.
+template <class Real>
+void Xpbd<Real>::predict(const Model& m, State& s, const StepContext& ctx) {
   const double h = ctx.dt, gx = ctx.gravity.x(), gy = ctx.gravity.y(), gz = ctx.gravity.z();
+  const double ox = origin_.x(), oy = origin_.y(), oz = origin_.z();
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -371,33 +301,35 @@ void Xpbd::predict(const Model& m, State& s, const StepContext& ctx) {
       s.vz[i] = keep * s.vz[i] + h * gz;
     }
     px_[i] = s.x[i], py_[i] = s.y[i], pz_[i] = s.z[i];
-    double* q = &pos_[4 * std::size_t(i)];
-    q[0] = s.x[i] + h * s.vx[i];
-    q[1] = s.y[i] + h * s.vy[i];
-    q[2] = s.z[i] + h * s.vz[i];
-    q[3] = w;
+    fp_.x[i] = Real(s.x[i] + h * s.vx[i] - ox);
+    fp_.y[i] = Real(s.y[i] + h * s.vy[i] - oy);
+    fp_.z[i] = Real(s.z[i] + h * s.vz[i] - oz);
+    fp_.w[i] = Real(w);
   }
 }
 
 // Contacts as position constraints: push out to the offset surface, then Coulomb friction on
 // the step's tangential displacement relative to the collider's surface: undone while within
 // mu_s times the normal correction (static), else shortened by mu_k times it.
-void Xpbd::solve_contacts(const StepContext& ctx) {
+template <class Real>
+void Xpbd<Real>::solve_contacts(const StepContext& ctx) {
   if (!ctx.colliders || ctx.colliders->empty()) return;
   const detail::ColliderSet& colliders = *ctx.colliders;
   const double h = ctx.dt;
   const std::ptrdiff_t n = std::ptrdiff_t(px_.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    double* q = &pos_[4 * std::size_t(i)];
-    if (q[3] == 0.0) continue;
+    if (fp_.w[std::size_t(i)] == Real(0)) continue;
+    Vec3 q = packed(std::int32_t(i)) + origin_;
+    bool moved = false;
     for (std::size_t c = 0; c < colliders.size(); ++c) {
-      if (colliders.point_clear(c, q[0], q[1], q[2])) continue;
-      const detail::ContactQuery cq = colliders.query(c, Vec3(q[0], q[1], q[2]));
+      if (colliders.point_clear(c, q.x(), q.y(), q.z())) continue;
+      const detail::ContactQuery cq = colliders.query(c, q);
       if (cq.phi >= 0.0) continue;
       const Vec3& nn = cq.normal;
-      q[0] -= cq.phi * nn.x(), q[1] -= cq.phi * nn.y(), q[2] -= cq.phi * nn.z();
-      const Vec3 m = Vec3(q[0] - px_[i], q[1] - py_[i], q[2] - pz_[i]) - h * cq.velocity;
+      q -= cq.phi * nn;
+      moved = true;
+      const Vec3 m = q - Vec3(px_[i], py_[i], pz_[i]) - h * cq.velocity;
       const Vec3 t = m - m.dot(nn) * nn;
       const double slide = t.norm();
       if (slide <= 0.0) continue;
@@ -405,37 +337,44 @@ void Xpbd::solve_contacts(const StepContext& ctx) {
       const double undo = slide <= cs.static_friction * (-cq.phi)
                               ? 1.0
                               : std::min(1.0, cs.friction * (-cq.phi) / slide);
-      q[0] -= undo * t.x(), q[1] -= undo * t.y(), q[2] -= undo * t.z();
+      q -= undo * t;
     }
+    if (!moved) continue;
+    q -= origin_;
+    fp_.x[i] = Real(q.x()), fp_.y[i] = Real(q.y()), fp_.z[i] = Real(q.z());
   }
 }
 
-// Positions back into the state, and v = (x - x_prev) / h into the packed velocities.
-void Xpbd::update_velocities(State& s, double h) {
-  const double inv_h = 1.0 / h;
+// The float positions' change since the prediction added to the double positions, and
+// v = (x - x_prev) / h, also into the float velocities for the damping pass.
+template <class Real>
+void Xpbd<Real>::update_velocities(State& s, double h) {
+  const double inv_h = 1.0 / h, ox = origin_.x(), oy = origin_.y(), oz = origin_.z();
   const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const double* q = &pos_[4 * std::size_t(i)];
-    double* v = &vel_[4 * std::size_t(i)];
-    s.x[i] = q[0], s.y[i] = q[1], s.z[i] = q[2];
-    if (q[3] == 0.0) {  // scripted particles keep their scripted velocity
-      v[0] = s.vx[i], v[1] = s.vy[i], v[2] = s.vz[i];
-      continue;
+    const double x = s.x[i] + h * s.vx[i], y = s.y[i] + h * s.vy[i], z = s.z[i] + h * s.vz[i];
+    s.x[i] = x + double(fp_.x[i] - Real(x - ox));
+    s.y[i] = y + double(fp_.y[i] - Real(y - oy));
+    s.z[i] = z + double(fp_.z[i] - Real(z - oz));
+    if (fp_.w[i] != Real(0)) {  // scripted particles keep their scripted velocity
+      s.vx[i] = (s.x[i] - px_[i]) * inv_h;
+      s.vy[i] = (s.y[i] - py_[i]) * inv_h;
+      s.vz[i] = (s.z[i] - pz_[i]) * inv_h;
     }
-    v[0] = (q[0] - px_[i]) * inv_h;
-    v[1] = (q[1] - py_[i]) * inv_h;
-    v[2] = (q[2] - pz_[i]) * inv_h;
+    fp_.vx[i] = Real(s.vx[i]), fp_.vy[i] = Real(s.vy[i]), fp_.vz[i] = Real(s.vz[i]);
   }
 }
 
-// The damped velocities back into the state.
-void Xpbd::store_velocities(State& s) {
+// The damping's change of the float velocities added to the double ones.
+template <class Real>
+void Xpbd<Real>::store_velocities(State& s) {
   const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const double* v = &vel_[4 * std::size_t(i)];
-    s.vx[i] = v[0], s.vy[i] = v[1], s.vz[i] = v[2];
+    s.vx[i] += double(fp_.vx[i] - Real(s.vx[i]));
+    s.vy[i] += double(fp_.vy[i] - Real(s.vy[i]));
+    s.vz[i] += double(fp_.vz[i] - Real(s.vz[i]));
   }
 }
 
@@ -443,12 +382,14 @@ void Xpbd::store_velocities(State& s) {
 // barrier orders it after the one before, so threads are started once per step rather than once
 // per colour. Each colour's items, each tether and each particle's contacts touch disjoint
 // particles, and a static schedule only splits them: the result is the same for any thread count.
-void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
+template <class Real>
+void Xpbd<Real>::advance(const Model& m, State& s, StepContext& ctx) {
   refresh_compliance(m, s, ctx.dt);
-  std::fill(slot_lambda_.begin(), slot_lambda_.end(), 0.0);
+  std::fill(springs_.lambda.begin(), springs_.lambda.end(), Real(0));
   std::fill(hinge_lambda_.begin(), hinge_lambda_.end(), 0.0);
   std::fill(angle_lambda_.begin(), angle_lambda_.end(), 0.0);
   const double h = ctx.dt;
+  if (m.particle_count > 0) origin_ = Vec3(s.x[0], s.y[0], s.z[0]);
   const bool parallel = m.particle_count > kParallelGrain || m.springs.size() > 4 * kParallelGrain;
 #pragma omp parallel num_threads(ctx.threads) if (parallel)
   {
@@ -461,8 +402,10 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
       solve_tethers(s);
     }
     update_velocities(s, h);
-    damp_springs(h);
-    store_velocities(s);
+    if (springs_.any_damping) {
+      damp_springs(h);
+      store_velocities(s);
+    }
   }
   ctx.solver_iterations += iterations_;
   // Tearing reads spring lengths and tensions: the constraint forces of this step, only when
@@ -476,7 +419,8 @@ void Xpbd::advance(const Model& m, State& s, StepContext& ctx) {
 // The constraint force of spring e on its end a is grad C_a lambda / h^2 = u lambda / h^2
 // (Macklin et al. 2016, eq. 9 and section 4), so its tension is -lambda / h^2. Unlike k (L - l)
 // this is defined for inextensible constraints too.
-void Xpbd::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
+template <class Real>
+void Xpbd<Real>::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
   const double inv_h2 = 1.0 / (ctx.dt * ctx.dt);
   const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size());
 #pragma omp parallel for schedule(static) \
@@ -486,7 +430,8 @@ void Xpbd::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
     const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
     const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = len > 1e-12 ? 1.0 / len : 0.0;
-    const double f = slot_lambda_[std::size_t(spring_slot_[e])] * inv_h2;  // along u, on end a
+    const double f =
+        double(springs_.lambda[std::size_t(spring_slot_[e])]) * inv_h2;  // along u, on end a
     ctx.spring_length[e] = len;
     ctx.spring_tension[e] = -f;
     ctx.spring_fx[e] = f * dx * inv;
@@ -538,5 +483,8 @@ void Xpbd::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
   gather_forces(m, s, ctx);
   ctx.have_forces = true;
 }
+
+template class Xpbd<float>;
+template class Xpbd<double>;
 
 }  // namespace drape

@@ -1,5 +1,6 @@
 #pragma once
 #include "solvers/solver.h"
+#include "solvers/xpbd_kernel.h"
 
 #include <cstdint>
 #include <vector>
@@ -7,16 +8,10 @@
 namespace drape {
 
 // XPBD with graph-coloured distance constraints, tethers and contact constraints; see xpbd.cpp.
+// `Real` is the precision of the constraint sweeps (float by default, double on request).
+template <class Real>
 class Xpbd final : public Solver {
  public:
-  // Items grouped by colour: colour c is positions offset[c] .. offset[c+1] of `order` (the
-  // item at each position); no two in a colour share a particle, except in the overflow colour
-  // `serial` (-1 if none).
-  struct Colouring {
-    std::vector<std::int32_t> order, offset;
-    int serial = -1;
-  };
-
   explicit Xpbd(const SolverOptions& options)
       : iterations_(options.iterations), tethers_(options.tethers) {}
   void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) override;
@@ -41,14 +36,11 @@ class Xpbd final : public Solver {
   int iterations_ = 1;    // constraint sweeps per step
   bool tethers_ = false;  // long-range attachments to the kinematic particles
 
-  // Springs in colour order (slot k of the arrays below), each colour sorted by particle so
-  // that a sweep streams through memory: ends, rest length, alpha~ = 1/(k h^2) (-1 = inactive),
-  // damping, the step's multiplier; and the slot of each spring.
-  Colouring springs_;
-  std::vector<std::int32_t> slot_a_, slot_b_, spring_slot_;  // springs_.order: slot -> spring
-  std::vector<double> slot_rest_, slot_alpha_, slot_damping_,
-      slot_lambda_;  // m, m/N/s^2, N*s/m, N*s^2
-  Colouring hinges_, angles_;
+  // Springs in colour order, padded to whole SIMD batches (xpbd_kernel.h), each colour sorted by
+  // particle so that a sweep streams through memory; and the slot of each spring.
+  detail::DistanceTable<Real> springs_;
+  std::vector<std::int32_t> spring_slot_;
+  detail::Colouring hinges_, angles_;
   std::vector<double> angle_lambda_;   // per angle spring, 3 components, N*m*s^2
   std::vector<double> hinge_lambda_;   // per hinge, N*m*s^2
   std::vector<double> hinge_alpha_;    // per hinge, 1/(k h^2) in 1/(N*m*s^2); -1 = inactive
@@ -57,16 +49,22 @@ class Xpbd final : public Solver {
   // Tethers: particle tether_particle_[g] stays within tether_length_[k] of tether_anchor_[k]
   // for k in tether_begin_[g] .. tether_begin_[g+1].
   std::vector<std::int32_t> tether_begin_, tether_particle_, tether_anchor_;
-  std::vector<double> tether_length_;  // m
-  std::vector<double> px_, py_, pz_;   // m, positions at the start of the step
-  // The step works on packed particles, 4 doubles each (x, y, z, inverse mass; vx, vy, vz, 0):
-  // a constraint's gathers then touch one cache line per particle. The state stays
-  // structure-of-arrays; predict packs it and the velocity passes unpack it.
-  std::vector<double> pos_, vel_;
+  std::vector<Real> tether_length_;   // m
+  std::vector<double> px_, py_, pz_;  // m, positions at the start of the step
+  // The step works on Real copies of the predicted positions, relative to `origin_` (the
+  // first particle's position at the start of the step), and adds their change to the double
+  // state (see xpbd_kernel.h for why float is safe).
+  detail::Particles<Real> fp_;
+  Vec3 origin_ = Vec3::Zero();
   Vec3 packed(std::int32_t i) const {
-    const double* q = &pos_[4 * std::size_t(i)];
-    return Vec3(q[0], q[1], q[2]);
+    const auto k = std::size_t(i);
+    return Vec3(double(fp_.x[k]), double(fp_.y[k]), double(fp_.z[k]));
   }
+  void add(std::int32_t i, double step, const Vec3& g) {
+    const auto k = std::size_t(i);
+    fp_.x[k] += Real(step * g.x()), fp_.y[k] += Real(step * g.y()), fp_.z[k] += Real(step * g.z());
+  }
+  Real inverse_mass(std::int32_t i) const { return fp_.w[std::size_t(i)]; }
 };
 
 }  // namespace drape
