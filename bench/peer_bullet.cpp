@@ -4,7 +4,12 @@
 // run), particles, links or springs, max and mean strain of the structural links, particles
 // inside the sphere at the end, and drape/Bullet time ratios against both Bullet rows.
 //
-//   drape_peer_bench [--grids 70,128,256] [--repeats 3] [--seconds 3]
+// The ns/solve column is ms/frame over the constraint (link or spring) solves a frame does:
+// links x iterations x steps for Bullet, springs x sweeps x substeps for drape, all of each
+// engine's work per frame included (prediction, contacts, damping).
+//
+//   drape_peer_bench [--grids 70,128,256] [--repeats 3] [--seconds 3] [--solvers xpbd,...]
+//                    [--threads N]
 #include <drape/drape.h>
 
 #include <BulletSoftBody/btSoftBodyHelpers.h>
@@ -34,6 +39,7 @@ struct Result {
   double ms = 0.0;
   std::size_t particles = 0, links = 0, inside = 0;
   double max_strain = 0.0, mean_strain = 0.0;
+  double solves = 0.0;  // constraint solves per frame
   bool failed = false;
   std::string skipped;  // not run, and why
 };
@@ -100,6 +106,7 @@ Result run_bullet(int n, const BulletSettings& b, int frames, int repeats) {
     if (rep == repeats) {
       r.particles = std::size_t(cloth->m_nodes.size());
       r.links = std::size_t(cloth->m_links.size());
+      r.solves = double(r.links) * b.iterations * b.steps_per_frame;
       double sum = 0.0;
       std::size_t structural = 0;
       for (int i = 0; i < cloth->m_links.size(); ++i) {
@@ -137,8 +144,11 @@ struct DrapeSettings {
   int substeps, iterations;
   const char* stretch;  // N/m, or "inf"
   bool tethers = false;
-  const char* skipped = nullptr;  // why this grid is not run (too slow to be worth timing)
+  const char* skipped = nullptr;    // why this grid is not run (too slow to be worth timing)
+  const char* precision = "float";  // xpbd's sweeps
 };
+
+int g_threads = 0;  // --threads: drape's worker threads (0 = all cores)
 
 std::string scene(int n, const DrapeSettings& d, double seconds) {
   char text[2048];
@@ -150,6 +160,8 @@ substeps = %d
 iterations = %d
 solver = "%s"
 tethers = %s
+precision = "%s"
+threads = %d
 cg_tolerance = 1e-3
 [cloth]
 grid = [%d, %d]
@@ -172,8 +184,9 @@ radius = %g
 friction = 0.4
 thickness = 0.005
 )",
-                seconds, kFps, d.substeps, d.iterations, d.solver, d.tethers ? "true" : "false", n,
-                n, kSize, kSize, kClothHeight, kDensity, d.stretch, kRadius);
+                seconds, kFps, d.substeps, d.iterations, d.solver, d.tethers ? "true" : "false",
+                d.precision, g_threads, n, n, kSize, kSize, kClothHeight, kDensity, d.stretch,
+                kRadius);
   return text;
 }
 
@@ -181,8 +194,9 @@ Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double 
   Result r;
   r.name = std::string("drape ") + d.solver;
   char label[128];
-  std::snprintf(label, sizeof label, "%d substeps x %d it, stretch %s N/m%s", d.substeps,
-                d.iterations, d.stretch, d.tethers ? ", tethers" : "");
+  std::snprintf(label, sizeof label, "%d substeps x %d it, stretch %s N/m%s%s", d.substeps,
+                d.iterations, d.stretch, d.tethers ? ", tethers" : "",
+                std::strcmp(d.solver, "xpbd") ? "" : (std::string(", ") + d.precision).c_str());
   r.settings = label;
   if (d.skipped) {
     r.skipped = d.skipped;
@@ -208,6 +222,7 @@ Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double 
       const drape::State& st = sim.state();
       r.particles = m.particle_count;
       r.links = m.springs.size();
+      r.solves = double(r.links) * d.substeps * d.iterations;
       double sum = 0.0;
       std::size_t structural = 0;
       for (std::size_t e = 0; e < m.springs.size(); ++e) {
@@ -241,6 +256,7 @@ std::vector<int> parse_list(const char* text) {
 
 struct Options {
   std::vector<int> grids = {70, 128, 256};
+  std::string solvers;  // drape solvers to run (comma-separated; empty = all)
   int repeats = 3;
   double seconds = 3.0;
 };
@@ -263,6 +279,10 @@ int parse_options(int argc, char** argv, Options& o) {
       o.repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seconds"))
       o.seconds = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--solvers"))
+      o.solvers = std::string(",") + argv[i + 1] + ",";
+    else if (!std::strcmp(argv[i], "--threads"))
+      g_threads = std::atoi(argv[i + 1]);
     else
       return usage("unknown option");
   }
@@ -270,6 +290,7 @@ int parse_options(int argc, char** argv, Options& o) {
       *std::max_element(o.grids.begin(), o.grids.end()) > 1024)
     return usage("--grids: sizes from 2 to 1024");
   if (o.repeats < 1 || o.repeats > 100) return usage("--repeats: from 1 to 100");
+  if (g_threads < 0 || g_threads > 256) return usage("--threads: from 0 (all cores) to 256");
   if (!(o.seconds > 0.0 && o.seconds <= 60.0)) return usage("--seconds: more than 0, at most 60");
   return 0;
 }
@@ -282,20 +303,20 @@ void print_header(const Options& o) {
       "at the end.\n\n",
       o.seconds, o.repeats, kWarmupFrames);
   std::printf(
-      "| grid | engine | settings | ms/frame | particles | links/springs | max strain | "
+      "| grid | engine | settings | ms/frame | ns/solve | particles | links/springs | max strain | "
       "mean strain | inside sphere | / Bullet default | / Bullet tuned |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 // One row of the table; `rows` holds the two Bullet rows first, for the ratios.
 void print_row(int n, const Result& r, const std::vector<Result>& rows) {
   if (!r.skipped.empty()) {
-    std::printf("| %d² | %s | %s | – | – | – | %s | – | – | – | – |\n", n, r.name.c_str(),
+    std::printf("| %d² | %s | %s | – | – | – | – | %s | – | – | – | – |\n", n, r.name.c_str(),
                 r.settings.c_str(), r.skipped.c_str());
     return;
   }
   if (r.failed) {
-    std::printf("| %d² | %s | %s | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
+    std::printf("| %d² | %s | %s | – | – | – | – | blew up | – | – | – | – |\n", n, r.name.c_str(),
                 r.settings.c_str());
     return;
   }
@@ -305,9 +326,9 @@ void print_row(int n, const Result& r, const std::vector<Result>& rows) {
   // Strains past 10 (a link 11 times its length) read better in three figures.
   char strain[64];
   std::snprintf(strain, sizeof strain, r.max_strain > 10.0 ? "%.3g" : "%.3f", r.max_strain);
-  std::printf("| %d² | %s | %s | %.1f | %zu | %zu | %s | %.4f | %zu | %s | %s |\n", n,
-              r.name.c_str(), r.settings.c_str(), r.ms, r.particles, r.links, strain, r.mean_strain,
-              r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
+  std::printf("| %d² | %s | %s | %.1f | %.2f | %zu | %zu | %s | %.4f | %zu | %s | %s |\n", n,
+              r.name.c_str(), r.settings.c_str(), r.ms, 1e6 * r.ms / r.solves, r.particles, r.links,
+              strain, r.mean_strain, r.inside, ratio(rows[0]).c_str(), ratio(rows[1]).c_str());
   std::fflush(stdout);
 }
 
@@ -332,6 +353,7 @@ void run_grid(int n, const Options& o, int frames) {
   const std::vector<DrapeSettings> drape_cases = {
       {"implicit-euler", std::max(1, n / 64), 1, stretch.c_str()},
       {"xpbd", xpbd_substeps, 1, "inf", true},
+      {"xpbd", xpbd_substeps, 1, "inf", true, nullptr, "double"},
       {"symplectic-euler", symplectic_substeps, 1, stretch.c_str(), false,
        n > 128 ? "not run: its stability limit needs over 2 000 substeps per frame here, "
                  "several seconds a frame"
@@ -340,7 +362,8 @@ void run_grid(int n, const Options& o, int frames) {
   std::vector<Result> rows = {run_bullet(n, bullet_default, frames, o.repeats),
                               run_bullet(n, bullet_tuned, frames, o.repeats)};
   for (const DrapeSettings& d : drape_cases)
-    rows.push_back(run_drape(n, d, frames, o.repeats, o.seconds));
+    if (o.solvers.empty() || o.solvers.find(std::string(",") + d.solver + ",") != std::string::npos)
+      rows.push_back(run_drape(n, d, frames, o.repeats, o.seconds));
   for (const Result& r : rows) print_row(n, r, rows);
 }
 

@@ -193,23 +193,19 @@ template <class Real>
 void Xpbd<Real>::solve_tethers(const State& s) {
   if (tether_anchor_.empty() || s.broken_count > 0) return;
   const std::ptrdiff_t groups = std::ptrdiff_t(tether_begin_.size()) - 1;
-  Real* __restrict x = fp_.x.data();
-  Real* __restrict y = fp_.y.data();
-  Real* __restrict z = fp_.z.data();
-  const Real* __restrict w = fp_.w.data();
 #pragma omp for schedule(static)
   for (std::ptrdiff_t g = 0; g < groups; ++g) {  // one particle's tethers, in order
-    const auto i = std::size_t(tether_particle_[std::size_t(g)]);
-    if (w[i] == Real(0)) continue;  // the particle is held itself
+    Real* __restrict pi = fp_.at(std::size_t(tether_particle_[std::size_t(g)]));
+    if (pi[3] == Real(0)) continue;  // the particle is held itself
     for (std::int32_t k = tether_begin_[std::size_t(g)]; k < tether_begin_[std::size_t(g) + 1];
          ++k) {
-      const auto a = std::size_t(tether_anchor_[std::size_t(k)]);
-      if (w[a] != Real(0)) continue;  // the pin let go
-      const Real dx = x[i] - x[a], dy = y[i] - y[a], dz = z[i] - z[a];
+      const Real* __restrict pa = fp_.at(std::size_t(tether_anchor_[std::size_t(k)]));
+      if (pa[3] != Real(0)) continue;  // the pin let go
+      const Real dx = pi[0] - pa[0], dy = pi[1] - pa[1], dz = pi[2] - pa[2];
       const Real len2 = dx * dx + dy * dy + dz * dz, l = tether_length_[std::size_t(k)];
       if (len2 <= l * l) continue;
       const Real scale = l / std::sqrt(len2);
-      x[i] = x[a] + scale * dx, y[i] = y[a] + scale * dy, z[i] = z[a] + scale * dz;
+      pi[0] = pa[0] + scale * dx, pi[1] = pa[1] + scale * dy, pi[2] = pa[2] + scale * dz;
     }
   }
 }
@@ -301,10 +297,11 @@ void Xpbd<Real>::predict(const Model& m, State& s, const StepContext& ctx) {
       s.vz[i] = keep * s.vz[i] + h * gz;
     }
     px_[i] = s.x[i], py_[i] = s.y[i], pz_[i] = s.z[i];
-    fp_.x[i] = Real(s.x[i] + h * s.vx[i] - ox);
-    fp_.y[i] = Real(s.y[i] + h * s.vy[i] - oy);
-    fp_.z[i] = Real(s.z[i] + h * s.vz[i] - oz);
-    fp_.w[i] = Real(w);
+    Real* q = fp_.at(std::size_t(i));
+    q[0] = Real(s.x[i] + h * s.vx[i] - ox);
+    q[1] = Real(s.y[i] + h * s.vy[i] - oy);
+    q[2] = Real(s.z[i] + h * s.vz[i] - oz);
+    q[3] = Real(w);
   }
 }
 
@@ -319,7 +316,7 @@ void Xpbd<Real>::solve_contacts(const StepContext& ctx) {
   const std::ptrdiff_t n = std::ptrdiff_t(px_.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    if (fp_.w[std::size_t(i)] == Real(0)) continue;
+    if (inverse_mass(std::int32_t(i)) == Real(0)) continue;
     Vec3 q = packed(std::int32_t(i)) + origin_;
     bool moved = false;
     for (std::size_t c = 0; c < colliders.size(); ++c) {
@@ -341,7 +338,8 @@ void Xpbd<Real>::solve_contacts(const StepContext& ctx) {
     }
     if (!moved) continue;
     q -= origin_;
-    fp_.x[i] = Real(q.x()), fp_.y[i] = Real(q.y()), fp_.z[i] = Real(q.z());
+    Real* f = fp_.at(std::size_t(i));
+    f[0] = Real(q.x()), f[1] = Real(q.y()), f[2] = Real(q.z());
   }
 }
 
@@ -354,15 +352,17 @@ void Xpbd<Real>::update_velocities(State& s, double h) {
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double x = s.x[i] + h * s.vx[i], y = s.y[i] + h * s.vy[i], z = s.z[i] + h * s.vz[i];
-    s.x[i] = x + double(fp_.x[i] - Real(x - ox));
-    s.y[i] = y + double(fp_.y[i] - Real(y - oy));
-    s.z[i] = z + double(fp_.z[i] - Real(z - oz));
-    if (fp_.w[i] != Real(0)) {  // scripted particles keep their scripted velocity
+    const Real* q = fp_.at(std::size_t(i));
+    s.x[i] = x + double(q[0] - Real(x - ox));
+    s.y[i] = y + double(q[1] - Real(y - oy));
+    s.z[i] = z + double(q[2] - Real(z - oz));
+    if (q[3] != Real(0)) {  // scripted particles keep their scripted velocity
       s.vx[i] = (s.x[i] - px_[i]) * inv_h;
       s.vy[i] = (s.y[i] - py_[i]) * inv_h;
       s.vz[i] = (s.z[i] - pz_[i]) * inv_h;
     }
-    fp_.vx[i] = Real(s.vx[i]), fp_.vy[i] = Real(s.vy[i]), fp_.vz[i] = Real(s.vz[i]);
+    Real* v = &fp_.v[4 * std::size_t(i)];
+    v[0] = Real(s.vx[i]), v[1] = Real(s.vy[i]), v[2] = Real(s.vz[i]);
   }
 }
 
@@ -372,9 +372,10 @@ void Xpbd<Real>::store_velocities(State& s) {
   const std::ptrdiff_t n = std::ptrdiff_t(s.x.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    s.vx[i] += double(fp_.vx[i] - Real(s.vx[i]));
-    s.vy[i] += double(fp_.vy[i] - Real(s.vy[i]));
-    s.vz[i] += double(fp_.vz[i] - Real(s.vz[i]));
+    const Real* v = &fp_.v[4 * std::size_t(i)];
+    s.vx[i] += double(v[0] - Real(s.vx[i]));
+    s.vy[i] += double(v[1] - Real(s.vy[i]));
+    s.vz[i] += double(v[2] - Real(s.vz[i]));
   }
 }
 

@@ -57,14 +57,14 @@ class Xpbd final : public Solver {
   detail::Particles<Real> fp_;
   Vec3 origin_ = Vec3::Zero();
   Vec3 packed(std::int32_t i) const {
-    const auto k = std::size_t(i);
-    return Vec3(double(fp_.x[k]), double(fp_.y[k]), double(fp_.z[k]));
+    const Real* q = fp_.at(std::size_t(i));
+    return Vec3(double(q[0]), double(q[1]), double(q[2]));
   }
   void add(std::int32_t i, double step, const Vec3& g) {
-    const auto k = std::size_t(i);
-    fp_.x[k] += Real(step * g.x()), fp_.y[k] += Real(step * g.y()), fp_.z[k] += Real(step * g.z());
+    Real* q = fp_.at(std::size_t(i));
+    q[0] += Real(step * g.x()), q[1] += Real(step * g.y()), q[2] += Real(step * g.z());
   }
-  Real inverse_mass(std::int32_t i) const { return fp_.w[std::size_t(i)]; }
+  Real inverse_mass(std::int32_t i) const { return fp_.at(std::size_t(i))[3]; }
 };
 
 }  // namespace drape

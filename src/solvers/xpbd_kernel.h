@@ -9,11 +9,13 @@
 // any strain a cloth run resolves; tests/xpbd_float_test.cpp holds the peer scene's float and
 // double runs within 1e-4 m.
 //
-// Layout: one array per coordinate, with one dummy particle at index `count` (inverse mass 0,
-// at the origin) that the padding lanes point to. Each colour of constraints is padded to a
-// multiple of kLanes, so that a thread's share is whole batches and no lane ever shares a
-// particle with another lane of its batch (the padding lanes share only the dummy, which they
-// leave as it is).
+// Layout: each particle is four numbers in a row, x, y, z and the inverse mass (velocities
+// likewise, with a 0), so that a constraint's two ends are two vector loads and two stores: the
+// kernels work across the coordinates of one constraint in 4-wide vectors (SSE for float, AVX
+// for double), which on this kind of machine beats gathering 16 constraints into lanes (AVX-512
+// gathers and scatters cost more than the arithmetic they feed). One dummy particle at index
+// `count` (inverse mass 0, at the origin) takes the padding slots, so that each colour is whole
+// batches of kLanes slots and a thread's share of a colour is whole batches.
 #pragma once
 
 #include <cstddef>
@@ -22,19 +24,23 @@
 
 namespace drape::detail {
 
-inline constexpr std::ptrdiff_t kLanes = 16;  // AVX-512 floats; AVX2 does two halves
+inline constexpr std::ptrdiff_t kLanes = 16;  // slots per batch
 
 // Positions (m, relative to the step's origin), inverse masses (1/kg) and velocities (m/s), in
 // float (the default) or double (`simulation.precision`).
 template <class Real>
 struct Particles {
-  std::vector<Real> x, y, z, w, vx, vy, vz;
+  std::vector<Real> p;    // 4 per particle: x, y, z (m), w (1/kg)
+  std::vector<Real> v;    // 4 per particle: vx, vy, vz (m/s), 0
   std::size_t count = 0;  // real particles; index `count` is the dummy
 
   void resize(std::size_t particles) {
     count = particles;
-    for (auto* v : {&x, &y, &z, &w, &vx, &vy, &vz}) v->assign(particles + 1, Real(0));
+    p.assign(4 * (particles + 1), Real(0));
+    v.assign(4 * (particles + 1), Real(0));
   }
+  Real* at(std::size_t i) { return &p[4 * i]; }
+  const Real* at(std::size_t i) const { return &p[4 * i]; }
 };
 
 // Distance constraints in colour order, each colour padded to whole batches: colour c is slots
