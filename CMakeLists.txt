@@ -60,10 +60,17 @@ add_library(drape
   src/io/scene.cpp
   src/io/scene_colliders.cpp
   src/io/scene_memory.cpp
+  src/io/scene_output.cpp
   src/io/material_library.cpp
   src/io/toml_reader.cpp
   src/io/obj_reader.cpp
   src/io/output.cpp
+  src/io/cache.cpp
+  src/io/cache_spool.cpp
+  src/io/cache_pc2.cpp
+  src/io/cache_mdd.cpp
+  src/io/cache_glb.cpp
+  src/io/cache_usda.cpp
   src/io/png.cpp
   src/io/run_record.cpp
   src/model/model.cpp
@@ -118,7 +125,7 @@ target_include_directories(drape_render PUBLIC ${CMAKE_SOURCE_DIR}/include
 target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY fmt::fmt)
 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
-               apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
+               apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/export_command.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
                apps/drape/viewer_input.cpp apps/drape/viewer_panels.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
 target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt

@@ -29,7 +29,8 @@ run: build
 
 test: test-release test-sanitize test-fuzz
 
-test-release: build deps-test
+# The test packages first, so that cmake finds them (tinygltf) when it configures.
+test-release: deps-test build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 test-sanitize: deps

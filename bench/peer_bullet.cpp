@@ -324,7 +324,7 @@ void run_grid(int n, const Options& o, int frames) {
   // at 128 when the cloth lands, two at 40 kN/m at 256), symplectic Euler within its stability
   // limit (dt ~ h / sqrt(k)). XPBD is inextensible with tethers, one sweep per substep, the
   // substeps growing with the grid as Gauss-Seidel needs more sweeps on longer chains.
-  const int scaled = drape::substeps_for_grid(drape::load_scene("drape"), n);
+  const int scaled = drape::substeps_for_grid(drape::load_scene("report"), n);
   const int stiffening = (n + 69) / 70;
   const std::string stretch = std::to_string(10000 * stiffening);
   const int symplectic_substeps = int(std::ceil(6.0 * std::sqrt(double(stiffening)) * scaled));

@@ -1,4 +1,4 @@
-// Google Benchmark: one frame of the built-in drape scene at several grid sizes, per solver.
+// Google Benchmark: one frame of the built-in report scene (drape without self-collision) at several grid sizes, per solver.
 // Substeps grow with the grid so the explicit integrators stay stable (dt ~ spacing).
 #include <drape/drape.h>
 
@@ -9,8 +9,8 @@
 namespace {
 
 drape::Settings scene(int n, const std::string& solver) {
-  const int substeps = drape::substeps_for_grid(drape::load_scene("drape"), n);
-  return drape::load_scene("drape",
+  const int substeps = drape::substeps_for_grid(drape::load_scene("report"), n);
+  return drape::load_scene("report",
                            {{"cloth.grid", "[" + std::to_string(n) + "," + std::to_string(n) + "]"},
                             {"simulation.substeps", std::to_string(substeps)},
                             {"simulation.solver", "\"" + solver + "\""}});

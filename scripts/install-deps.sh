@@ -8,7 +8,8 @@ packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev libcli11-d
           libimgui-dev xvfb xauth ffmpeg
           clang libclang-rt-14-dev libomp-dev)  # the fuzz build: clang, libFuzzer, OpenMP
 # The test suite's real clients and tools, one line per use.
-test_packages=()
+test_packages=(blender          # imports the .glb, PC2 and MDD caches (tests/blender/)
+               libtinygltf-dev) # reads the .glb back in tests/cache_test.cpp
 if [ "${1:-}" = "--test" ]; then
   packages+=("${test_packages[@]}")
 fi

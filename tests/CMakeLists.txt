@@ -20,7 +20,8 @@ add_executable(drape_tests
   checkpoint_test.cpp
   allocation_test.cpp
   soak_test.cpp
-  input_test.cpp)
+  input_test.cpp
+  cache_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape drape::lab drape::render GTest::gtest fmt::fmt
@@ -30,6 +31,12 @@ target_compile_definitions(drape_tests PRIVATE
   DRAPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   DRAPE_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/test_output")
 add_dependencies(drape_tests drape_cli)
+# glTF read back by an independent reader when libtinygltf-dev (a test package) is there.
+find_package(TinyGLTF QUIET)
+if(TinyGLTF_FOUND)
+  target_compile_definitions(drape_tests PRIVATE DRAPE_HAVE_TINYGLTF=1)
+  target_link_libraries(drape_tests PRIVATE TinyGLTF::TinyGLTF)
+endif()
 if(DRAPE_SANITIZE)
   # The sanitizer run checks memory and undefined behaviour on the same tests, at sizes that
   # keep it quick (helpers.h: kSanitized); the release run checks the physics at full size.
@@ -50,4 +57,17 @@ if(CLANG_FORMAT)
        ${CMAKE_SOURCE_DIR}/tests/*.cpp ${CMAKE_SOURCE_DIR}/bench/*.cpp)
   add_test(NAME Format.ClangFormatIsClean
            COMMAND ${CLANG_FORMAT} --dry-run -Werror ${DRAPE_FORMATTED})
+endif()
+
+# A real client: Debian's Blender (a test package, `make deps-test`) imports the .glb and the
+# PC2 and MDD caches and must find drape's positions. Release build only.
+if(NOT DRAPE_SANITIZE)
+  find_program(BLENDER blender PATHS /usr/bin)
+  if(NOT BLENDER)
+    set(BLENDER /usr/bin/blender)
+  endif()
+  add_test(NAME Blender.ImportsGlbPc2Mdd
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/blender/run.sh $<TARGET_FILE:drape_cli> ${BLENDER}
+                   ${CMAKE_CURRENT_BINARY_DIR}/test_output/blender)
+  set_tests_properties(Blender.ImportsGlbPc2Mdd PROPERTIES TIMEOUT 300)
 endif()

@@ -40,7 +40,7 @@ TEST(Allocation, StepsAllocateNothingWithEverySolver) {
         {"cloth.grid", "[24, 24]"}, {"simulation.threads", "2"}, {"simulation.solver", solver}};
     if (solver == "xpbd") o.push_back({"simulation.substeps", "20"});
     if (solver == "implicit-euler") o.push_back({"simulation.substeps", "2"});
-    Simulation sim(load_scene("drape", o));
+    Simulation sim(load_scene("report", o));
     sim.advance_frame();  // first touch: whatever is sized lazily
     g_allocations = 0;
     g_counting = true;
@@ -49,7 +49,7 @@ TEST(Allocation, StepsAllocateNothingWithEverySolver) {
     EXPECT_EQ(g_allocations.load(), 0) << solver;
   }
   // The counter sees allocations: a copy of a state makes its arrays.
-  Simulation sim(load_scene("drape", {{"cloth.grid", "[8, 8]"}}));
+  Simulation sim(load_scene("report", {{"cloth.grid", "[8, 8]"}}));
   g_counting = true;
   const State copy = sim.state();
   g_counting = false;

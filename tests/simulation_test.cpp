@@ -122,7 +122,7 @@ TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
       if (solver != "implicit-euler" && solver != "xpbd")
         small.push_back({"simulation.substeps", "40"});
     }
-    Simulation sim(load_scene("drape", with_solver(solver, small)));
+    Simulation sim(load_scene("report", with_solver(solver, small)));
     const int frames = sim.settings().simulation.frame_count();
     std::size_t worst = 0, touching = 0;
     for (int f = 0; f < frames; ++f) {
@@ -286,7 +286,7 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
         if (solver != "implicit-euler" && solver != "xpbd")
           o.push_back({"simulation.substeps", "40"});
       }
-      Simulation sim(load_scene("drape", with_solver(solver, o)));
+      Simulation sim(load_scene("report", with_solver(solver, o)));
       for (int f = 0; f < frames; ++f) sim.advance_frame();
       const State& s = sim.state();
       for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz})

@@ -10,7 +10,7 @@
 namespace drape::cli {
 
 struct BenchOptions {
-  std::string scene = kDefaultScene;
+  std::string scene = "report";  // the report's model, as bench/results/ were recorded
   int grid = 70;
   std::string solver;
   int frames = 30;

@@ -1,7 +1,8 @@
-// The drape command line: run, scenes, info, bench, materials, lab. Uses only the public API.
+// The drape command line: run, export, scenes, info, bench, materials, lab. Uses only the public API.
 #include <drape/drape.h>
 
 #include "bench_commands.h"
+#include "export_command.h"
 #include "lab_commands.h"
 #include "progress.h"
 #include "render_commands.h"
@@ -233,6 +234,9 @@ CLI::App* add_run(CLI::App& app, cli::RunOptions& run_opts) {
       ->add_option("--checkpoint-every", run_opts.checkpoint_every,
                    "write checkpoint.bin every K frames, for --resume (0: never; default 30)")
       ->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--format", run_opts.formats,
+                      "formats to write, comma-separated: obj, pc2, mdd, glb, usda (default: "
+                      "[output] formats, or obj)");
   run_cmd->add_option("--resume", run_opts.resume,
                       "continue the killed run in DIR from its last checkpoint (nothing else may "
                       "be given)");
@@ -284,7 +288,7 @@ CLI::App* add_info(CLI::App& app, InfoOptions& info_opts) {
 
 CLI::App* add_bench(CLI::App& app, cli::BenchOptions& bench_opts) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "time the step loop");
-  bench_cmd->add_option("--scene", bench_opts.scene, "scene to time (default: drape)");
+  bench_cmd->add_option("--scene", bench_opts.scene, "scene to time (default: report, the report's model)");
   bench_cmd->add_option("--grid", bench_opts.grid, "grid size N (N x N particles)")
       ->check(CLI::Range(2, 4096));
   bench_cmd->add_option("--solver", bench_opts.solver, "solver name");
@@ -346,6 +350,8 @@ struct Commands {
   cli::BenchOptions bench;
   cli::CantileverOptions cantilever;
   cli::DrapeOptions drape;
+  cli::ExportOptions export_;
+  CLI::App *export_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *render_cmd = nullptr, *view_cmd = nullptr, *scenes_cmd = nullptr,
            *info_cmd = nullptr, *bench_cmd = nullptr, *materials_cmd = nullptr,
            *cantilever_cmd = nullptr, *drape_cmd = nullptr;
@@ -356,6 +362,7 @@ void add_commands(CLI::App& app, Commands& c) {
   c.run_cmd = add_run(app, c.run);
   c.render_cmd = add_render(app, c.render);
   c.view_cmd = add_view(app, c.view);
+  c.export_cmd = cli::add_export(app, c.export_);
   c.scenes_cmd = app.add_subcommand("scenes", "list the built-in scenes");
   c.info_cmd = add_info(app, c.info);
   c.bench_cmd = add_bench(app, c.bench);
@@ -367,6 +374,7 @@ int run_command(const Commands& c) {
   if (*c.run_cmd) return cli::run(c.run);
   if (*c.render_cmd) return cli::render_folder(c.render);
   if (*c.view_cmd) return cli::view(c.view);
+  if (*c.export_cmd) return cli::export_run(c.export_);
   if (*c.scenes_cmd) return list_scenes();
   if (*c.info_cmd) return info(c.info);
   if (*c.bench_cmd) return cli::bench(c.bench);

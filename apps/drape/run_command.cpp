@@ -6,6 +6,7 @@
 
 #include <drape/drape.h>
 
+#include "export_command.h"
 #include "lab_commands.h"
 #include "progress.h"
 #include "render_commands.h"
@@ -88,12 +89,24 @@ class FrameWriter {
         tears_(!logs_tears(settings) ? nullptr
                : resumed_at < 0      ? std::make_unique<TearWriter>((dir / "tears.csv").string())
                                      : std::make_unique<TearWriter>((dir / "tears.csv").string(),
-                                                               resumed_at, sim.tears().size())) {}
+                                                               resumed_at, sim.tears().size())),
+        caches_(make_run_caches(settings, dir, ground_half_size(positions(sim)))) {
+    if (caches_ && resumed_at >= 0 && !caches_->writer.resume(resumed_at / every_))
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: the caches' spool (cloth.spool.part) is missing or shorter "
+                              "than the checkpoint, so {} cannot be continued; run again, or "
+                              "write them later from the OBJ frames with `drape export`",
+                              dir.string(), output_list(settings.output.caches)));
+  }
 
   // Writes frame f and returns its statistics (computed once: they cost a pass over springs).
   FrameStats write(int f) {
     if (obj_ && f % every_ == 0)
       write_obj((dir_ / frame_file_name(f)).string(), sim_.model(), sim_.state());
+    if (caches_ && f % every_ == 0) {
+      const double t = sim_.state().time;
+      caches_->writer.add_frame(t, sim_.model(), sim_.state(), caches_->colliders.at(t));
+    }
     if (pictures_ && f % every_ == 0)
       write_png_rgb((dir_ / "render" / picture_file_name(f)).string(), pictures_->render(sim_));
     const FrameStats frame_stats = sim_.stats();
@@ -102,8 +115,18 @@ class FrameWriter {
     return frame_stats;
   }
   bool has_pictures() const { return pictures_ != nullptr; }
+  // The caches' files from the frames written so far (none without [output] formats).
+  std::vector<std::string> finish_caches() {
+    return caches_ ? caches_->writer.finish() : std::vector<std::string>{};
+  }
 
  private:
+  static std::vector<Vec3> positions(const Simulation& sim) {  // at rest
+    std::vector<Vec3> p;
+    for (std::size_t i = 0; i < sim.model().rest_x.size(); ++i)
+      p.emplace_back(sim.model().rest_x[i], sim.model().rest_y[i], sim.model().rest_z[i]);
+    return p;
+  }
   static std::unique_ptr<cli::FrameRenderer> pictures(const Settings& settings,
                                                       const Simulation& sim, const fs::path& dir) {
     cli::prepare_pictures(dir / "render");
@@ -118,6 +141,7 @@ class FrameWriter {
   std::unique_ptr<cli::FrameRenderer> pictures_;
   StatsWriter stats_;
   std::unique_ptr<TearWriter> tears_;
+  std::unique_ptr<RunCaches> caches_;
 };
 
 // What the summary reports over all the frames stepped.
@@ -182,10 +206,12 @@ int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, F
   } catch (const Error& e) {
     progress.finish();
     fmt::print(stderr, "drape: error: {}\n", e.what());
+    writer.finish_caches();  // the frames done stay usable
     fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", totals.done, dir.string());
     return exit_code(e.kind());
   }
   progress.finish();
+  const std::vector<std::string> caches = writer.finish_caches();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   const FrameStats last = sim.stats();
@@ -196,6 +222,8 @@ int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, F
   if (!o.quiet)
     print_summary(settings, sim, last, totals, std::max(1, frames - first + 1), wall, dir,
                   writer.has_pictures(), video);
+  if (!o.quiet && !caches.empty())
+    fmt::print("  caches:          {}\n", fmt::join(caches, ", "));
   return 0;
 }
 
@@ -205,7 +233,7 @@ int resume(const RunOptions& o) {
       o.render)
     throw Error(ErrorKind::kInput,
                 "--resume DIR continues the run recorded in DIR/run.toml: give no scene, "
-                "--out, --frames, --set, --force or --render with it");
+                "--out, --frames, --set, --format, --force or --render with it");
   const fs::path dir(o.resume);
   const RunRecord record = read_run_record((dir / "run.toml").string());
   if (!fs::is_regular_file(dir / kCheckpoint))
@@ -227,12 +255,15 @@ int resume(const RunOptions& o) {
 
 }  // namespace
 
-int run(const RunOptions& o) {
+int run(const RunOptions& given) {
+  RunOptions o = given;
+  if (!o.formats.empty()) o.sets.push_back("output.formats=" + o.formats);  // kept in run.toml
   if (!o.resume.empty()) return resume(o);
   Settings settings = load_scene(o.scene, parse_overrides(o.sets));
   const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
   const fs::path dir = output_dir(o, settings);
   Simulation sim(settings);  // validates the model before anything is written
+  check_cache_sizes(settings, sim.model().particle_count, frames);
   prepare_output(dir, o.force, kRunOutputs);
   if (!o.quiet)
     fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",

@@ -20,6 +20,7 @@ struct RunOptions {
   bool render = false;        // every written frame as a picture, and a video
   int checkpoint_every = 30;  // frames between checkpoints, 0 = none
   std::string resume;         // a run folder to continue
+  std::string formats;        // --format: "obj,pc2,glb" (becomes --set output.formats=...)
 };
 int run(const RunOptions& o);
 

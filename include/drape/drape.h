@@ -1,6 +1,7 @@
 // drape: a cloth simulator. The public API, in pipeline order.
 #pragma once
 
+#include <drape/cache.h>
 #include <drape/error.h>
 #include <drape/lab.h>
 #include <drape/model.h>

@@ -185,6 +185,9 @@ struct OutputSettings {
   std::string dir;  // output folder; empty = "out/<scene name>"
   bool obj = true;  // one OBJ per written frame
   int every = 1;    // write an OBJ every N frames (stats.csv gets every frame)
+  // Animation caches besides the OBJ frames, from `formats`: "pc2", "mdd", "glb", "usda"
+  // (cloth.pc2 ...), one sample per written frame.
+  std::vector<std::string> caches;
 };
 
 // Pictures: `drape run` (its preview.png, and every frame with --render), `drape render` and

@@ -71,6 +71,7 @@ const toml::table& section_table(const toml::table& root, const std::string& key
 using detail::check_grid_memory;
 using detail::check_readable_asset;
 using detail::read_collider;
+using detail::read_output;
 using detail::section_table;
 using detail::table_array;
 
@@ -364,14 +365,6 @@ CutSettings read_cut(const toml::table& t, const std::string& section, const std
   if ((c.to - c.from).norm() == 0.0) r.fail("to", "the cut has zero length (to = from)");
   r.finish();
   return c;
-}
-
-void read_output(const toml::table& t, const std::string& source, OutputSettings& o) {
-  TableReader r(t, "output", source);
-  r.read("dir", o.dir);
-  r.read("obj", o.obj);
-  r.read("every", o.every, Range::closed(1, 1e9));
-  r.finish();
 }
 
 void read_render(const toml::table& t, const std::string& source, RenderSettings& o) {

@@ -1,5 +1,5 @@
 // The scene reader's parts shared between its files: scene.cpp reads the file and its sections,
-// scene_colliders.cpp the [[collider]] tables.
+// scene_colliders.cpp the [[collider]] tables, scene_output.cpp the [output] table.
 #pragma once
 
 #include <drape/settings.h>
@@ -34,5 +34,8 @@ void check_readable_asset(TableReader& r, const std::string& key, const std::str
 // One [[collider]] table, validated; a mesh collider's mesh is parsed and checked closed, and a
 // sphere given by a mesh gets its fitted centre and radius.
 ColliderSettings read_collider(const toml::table& t, const std::string& section, const Settings& s);
+
+// The [output] table (scene_output.cpp): folder, OBJ frames and the cache formats.
+void read_output(const toml::table& t, const std::string& source, OutputSettings& o);
 
 }  // namespace drape::detail

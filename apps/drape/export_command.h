@@ -1,0 +1,53 @@
+// Animation caches from the command line: `drape run --format pc2,glb` (through
+// [output] formats) and `drape export RUN_DIR --format glb`, which converts a finished run
+// folder's OBJ frames without simulating again (apps/drape/export_command.cpp).
+#pragma once
+
+#include <drape/cache.h>
+#include <drape/render.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace drape::cli {
+
+// The colliders as meshes for the caches, posed at a time: solids as tessellated for pictures,
+// each plane as a square ground twice the cloth's size.
+class CacheColliders {
+ public:
+  CacheColliders(const Settings& settings, double ground_half_size);
+  const std::vector<CacheMesh>& at(double t);
+
+ private:
+  ColliderGeometry geometry_;
+  double half_size_;
+  RenderScene scene_;
+  std::vector<CacheMesh> meshes_;
+};
+
+// The run's caches ([output] formats besides obj) with their colliders, or null when none.
+struct RunCaches {
+  CacheWriter writer;
+  CacheColliders colliders;
+  RunCaches(const Settings& settings, const std::filesystem::path& dir, double half_size);
+};
+std::unique_ptr<RunCaches> make_run_caches(const Settings& settings,
+                                           const std::filesystem::path& dir,
+                                           double ground_half_size);
+// Half the side of a plane's ground square: the extent of the cloth, at least 0.5 m.
+double ground_half_size(const std::vector<Vec3>& positions);
+// Refuses (Error(kInput), at output.formats) a .glb over its 4 GiB limit before a run starts.
+void check_cache_sizes(const Settings& settings, std::size_t particles, int frames);
+
+struct ExportOptions {
+  std::string dir;
+  std::string formats;  // "glb", "pc2,mdd", ...
+  bool force = false;
+};
+CLI::App* add_export(CLI::App& app, ExportOptions& o);
+int export_run(const ExportOptions& o);
+
+}  // namespace drape::cli

@@ -1,0 +1,78 @@
+// Animation caches for other tools: PC2 and MDD point caches, glTF binary (.glb) and USD text
+// (.usda). Frames are spooled to disk as they come (one frame in memory at a time) and each file
+// is assembled from the spool at the end, when the frame count and the final topology are known.
+#pragma once
+
+#include <drape/model.h>
+#include <drape/state.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace drape {
+
+enum class CacheFormat { kPc2, kMdd, kGlb, kUsda };
+
+// "pc2", "mdd", "glb", "usda" (what [output] formats and --format take besides "obj").
+std::optional<CacheFormat> cache_format(std::string_view name);
+const char* cache_format_name(CacheFormat format);
+// The file a format is written to in a run folder: "cloth.pc2", "cloth.glb", ...
+std::string cache_file_name(CacheFormat format);
+
+// A triangle mesh in world coordinates (m): a collider posed at a frame's time.
+struct CacheMesh {
+  std::string name;
+  std::vector<float> positions;         // 3 per vertex
+  std::vector<std::int32_t> triangles;  // 3 per triangle, counter-clockwise seen from outside
+};
+
+namespace detail {
+class CacheSpool;
+}
+
+// One run's caches. Torn cloth: every format gets the final topology (the faces intact at the
+// last frame, the vertices split by tears appended after the others), and a vertex that did not
+// exist yet follows the vertex it was split from, so the mesh looks whole until it tears.
+class CacheWriter {
+ public:
+  // The files go to dir/cache_file_name(f); the spool is dir/cloth.spool.part until finish().
+  // `fps`: frames per second of the cached frames (the run's fps / its output.every).
+  CacheWriter(const std::string& dir, std::vector<CacheFormat> formats, double fps);
+  ~CacheWriter();
+  CacheWriter(const CacheWriter&) = delete;
+  CacheWriter& operator=(const CacheWriter&) = delete;
+
+  // A frame from the simulation: the faces not torn, the colliders posed at `time` (s; same
+  // meshes and vertex counts every frame). Vertices new since the last frame find their source
+  // by texture coordinate, then position. Throws Error(kIo).
+  void add_frame(double time, const Model& model, const State& state,
+                 const std::vector<CacheMesh>& colliders);
+  // A frame from positions and faces (an OBJ frame). New vertices: the nearest older vertex.
+  void add_frame(double time, const std::vector<Vec3>& positions,
+                 const std::vector<std::int32_t>& triangles,
+                 const std::vector<CacheMesh>& colliders);
+  // Drops the frames after `last_frame` (0-based) from an earlier run's spool in the same
+  // folder and continues it (a resumed run). False when there is no such spool.
+  bool resume(int last_frame);
+  int frames() const;
+  // Writes every format's file (atomically: .part, then renamed) and removes the spool;
+  // returns the paths written. Throws Error(kIo).
+  std::vector<std::string> finish();
+
+ private:
+  struct Scratch;  // one frame's arrays, reused
+  std::unique_ptr<detail::CacheSpool> spool_;
+  std::unique_ptr<Scratch> scratch_;
+  std::vector<CacheFormat> formats_;
+  std::string dir_;
+};
+
+// Bytes per frame of each format for a cloth of `vertices` (the README's table): the frame's
+// share of the file, headers and topology left out.
+std::size_t cache_bytes_per_frame(CacheFormat format, std::size_t vertices);
+
+}  // namespace drape

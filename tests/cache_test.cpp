@@ -1,0 +1,227 @@
+// The animation caches (src/io/cache*.cpp): each format written and read back by a reader of
+// its own here (PC2, MDD and USDA by hand, glTF by tinygltf), with a tear and a moving collider;
+// the run and export commands end to end.
+#include <drape/drape.h>
+
+#include "helpers.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <bit>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#ifdef DRAPE_HAVE_TINYGLTF
+#include <tiny_gltf.h>
+#endif
+
+namespace drape::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Three frames of a quad (4 vertices, 2 triangles) that tears at frame 2: vertex 4 splits off
+// vertex 1 and takes the second triangle. A box-like collider moves, a ground stays.
+struct Frames {
+  std::vector<std::vector<Vec3>> positions;
+  std::vector<std::vector<std::int32_t>> triangles;
+  std::vector<std::vector<CacheMesh>> colliders;
+  // Frame f's cloth as every format must give it: 5 vertices, vertex 4 at vertex 1 before it
+  // exists.
+  std::vector<float> expected(std::size_t f) const {
+    std::vector<float> out;
+    for (const Vec3& p : positions[f]) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
+    if (positions[f].size() == 4) out.insert(out.end(), out.begin() + 3, out.begin() + 6);
+    return out;
+  }
+};
+
+Frames make_frames() {
+  Frames fr;
+  for (int f = 0; f < 3; ++f) {
+    const double y = 1.0 - 0.1 * f;
+    std::vector<Vec3> p = {{0, y, 0}, {1, y, 0}, {0, y, 1}, {1, y - 0.01 * f, 1}};
+    std::vector<std::int32_t> t = {0, 2, 1, 1, 2, 3};
+    if (f == 2) p.push_back({1.02, y, 0.0}), t = {0, 2, 1, 4, 2, 3};
+    fr.positions.push_back(p);
+    fr.triangles.push_back(t);
+    CacheMesh moving{"collider_0", {0, 0, 0, 1, 0, 0, 0, 1, float(f)}, {0, 1, 2}};
+    CacheMesh ground{"ground_0", {-2, 0, -2, 2, 0, -2, 2, 0, 2}, {0, 2, 1}};
+    fr.colliders.push_back({moving, ground});
+  }
+  return fr;
+}
+
+std::string write_all(const std::string& name, const Frames& fr) {
+  const std::string dir = scratch_dir(name);
+  CacheWriter w(dir,
+                {CacheFormat::kPc2, CacheFormat::kMdd, CacheFormat::kGlb, CacheFormat::kUsda},
+                60.0);
+  for (std::size_t f = 0; f < fr.positions.size(); ++f)
+    w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+  EXPECT_EQ(w.finish().size(), 4u);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "cloth.spool.part"));
+  return dir;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+template <class T>
+T at(const std::string& bytes, std::size_t offset, bool big_endian = false) {
+  std::uint32_t u;
+  std::memcpy(&u, bytes.data() + offset, 4);
+  if (big_endian) u = (u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24);
+  return std::bit_cast<T>(u);
+}
+
+TEST(Cache, Pc2RoundTrips) {
+  const Frames fr = make_frames();
+  const std::string b = read_bytes(write_all("cache_pc2", fr) + "/cloth.pc2");
+  ASSERT_EQ(b.substr(0, 12), std::string("POINTCACHE2\0", 12));
+  EXPECT_EQ(at<std::int32_t>(b, 12), 1);
+  ASSERT_EQ(at<std::int32_t>(b, 16), 5);  // the final vertex count from the first frame
+  EXPECT_EQ(at<float>(b, 24), 1.0f);
+  ASSERT_EQ(at<std::int32_t>(b, 28), 3);
+  ASSERT_EQ(b.size(), 32u + 3 * 5 * 12);
+  for (std::size_t f = 0; f < 3; ++f) {
+    const std::vector<float> e = fr.expected(f);
+    for (std::size_t i = 0; i < e.size(); ++i)
+      ASSERT_EQ(at<float>(b, 32 + 4 * (15 * f + i)), e[i]) << "frame " << f << " float " << i;
+  }
+}
+
+TEST(Cache, MddRoundTrips) {
+  const Frames fr = make_frames();
+  const std::string b = read_bytes(write_all("cache_mdd", fr) + "/cloth.mdd");
+  ASSERT_EQ(at<std::int32_t>(b, 0, true), 3);
+  ASSERT_EQ(at<std::int32_t>(b, 4, true), 5);
+  ASSERT_EQ(b.size(), 8u + 3 * 4 + 3 * 5 * 12);
+  EXPECT_FLOAT_EQ(at<float>(b, 8 + 4 * 2, true), 2.0f / 60.0f);
+  for (std::size_t f = 0; f < 3; ++f) {
+    const std::vector<float> e = fr.expected(f);
+    for (std::size_t i = 0; i < e.size(); ++i)
+      ASSERT_EQ(at<float>(b, 20 + 4 * (15 * f + i), true), e[i]) << "frame " << f;
+  }
+}
+
+// The floats in "(x, y, z), ..." of the sample at `frame` of `attribute` in the prim `prim`.
+std::vector<float> usd_samples(const std::string& text, const std::string& prim,
+                               const std::string& attribute, int frame) {
+  const std::size_t p = text.find("def Mesh \"" + prim + "\"");
+  const std::size_t a = text.find(attribute + ".timeSamples = {", p);
+  const std::size_t s = text.find(fmt::format("\n            {}: [", frame), a);
+  if (p == std::string::npos || a == std::string::npos || s == std::string::npos) return {};
+  const std::size_t end = text.find(']', s);
+  std::string list = text.substr(s, end - s);
+  list = list.substr(list.find('[') + 1);
+  for (char& c : list)
+    if (c == '(' || c == ')' || c == ',') c = ' ';
+  std::istringstream in(list);
+  std::vector<float> out;
+  for (float v; in >> v;) out.push_back(v);
+  return out;
+}
+
+TEST(Cache, UsdaRoundTrips) {
+  const Frames fr = make_frames();
+  const std::string text = read_bytes(write_all("cache_usda", fr) + "/cloth.usda");
+  EXPECT_EQ(text.rfind("#usda 1.0\n", 0), 0u);
+  EXPECT_NE(text.find("endTimeCode = 2\n"), std::string::npos);
+  EXPECT_NE(text.find("timeCodesPerSecond = 60\n"), std::string::npos);
+  EXPECT_NE(text.find("faceVertexIndices = [0, 2, 1, 4, 2, 3]"), std::string::npos);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(usd_samples(text, "cloth", "points", f), fr.expected(std::size_t(f)));
+    EXPECT_EQ(usd_samples(text, "cloth", "normals", f).size(), 15u);
+    EXPECT_EQ(usd_samples(text, "collider_0", "points", f)[8], float(f));  // it moves
+  }
+  EXPECT_EQ(text.find("point3f[] points.timeSamples", text.find("\"ground_0\"")),
+            std::string::npos);  // static: one value
+  EXPECT_EQ(std::count(text.begin(), text.end(), '{'), std::count(text.begin(), text.end(), '}'));
+}
+
+#ifdef DRAPE_HAVE_TINYGLTF
+// Position of vertex i at frame f: the base plus the target the animation turns on at f.
+TEST(Cache, GlbRoundTripsThroughTinyGltf) {
+  const Frames fr = make_frames();
+  tinygltf::Model g;
+  tinygltf::TinyGLTF loader;
+  std::string error, warning;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&g, &error, &warning,
+                                        write_all("cache_glb", fr) + "/cloth.glb"))
+      << error;
+  ASSERT_EQ(g.meshes.size(), 3u);  // cloth, the moving collider, the ground
+  auto floats = [&](int accessor) {
+    const tinygltf::Accessor& a = g.accessors[std::size_t(accessor)];
+    const tinygltf::BufferView& v = g.bufferViews[std::size_t(a.bufferView)];
+    const unsigned char* p = g.buffers[0].data.data() + v.byteOffset + a.byteOffset;
+    const std::size_t n = a.count * (a.type == TINYGLTF_TYPE_VEC3 ? 3 : 1);
+    std::vector<float> out(n);
+    std::memcpy(out.data(), p, 4 * n);
+    return out;
+  };
+  const tinygltf::Primitive& cloth = g.meshes[0].primitives[0];
+  ASSERT_EQ(cloth.targets.size(), 3u);
+  EXPECT_TRUE(g.meshes[2].primitives[0].targets.empty());  // the ground does not move
+  const std::vector<float> base = floats(cloth.attributes.at("POSITION"));
+  ASSERT_EQ(g.animations.size(), 1u);
+  const tinygltf::AnimationSampler& s = g.animations[0].samplers[0];
+  const std::vector<float> times = floats(s.input), weights = floats(s.output);
+  ASSERT_EQ(times.size(), 3u);
+  EXPECT_FLOAT_EQ(times[2], 2.0f / 60.0f);
+  for (std::size_t f = 0; f < 3; ++f) {
+    std::vector<float> got = base;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::vector<float> d = floats(cloth.targets[k].at("POSITION"));
+      for (std::size_t i = 0; i < got.size(); ++i) got[i] += weights[3 * f + k] * d[i];
+    }
+    const std::vector<float> e = fr.expected(f);
+    for (std::size_t i = 0; i < e.size(); ++i) ASSERT_NEAR(got[i], e[i], 1e-6) << "frame " << f;
+  }
+}
+#endif
+
+TEST(Cache, RunAndExportWriteTheSameCaches) {
+  const std::string dir = scratch_dir("cache_run");
+  const CliResult r = run_cli(fmt::format(
+      "run drape --out {} --quiet --frames 4 --set cloth.grid=[6,6] --format obj,pc2,usda", dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/frame_0004.obj"));
+  const std::string pc2 = read_bytes(dir + "/cloth.pc2");
+  ASSERT_EQ(at<std::int32_t>(pc2, 16), 36);
+  ASSERT_EQ(at<std::int32_t>(pc2, 28), 5);
+  std::vector<Vec3> positions;
+  std::vector<std::int32_t> triangles;
+  read_obj_frame(dir + "/frame_0004.obj", positions, triangles);
+  for (std::size_t i = 0; i < 36; ++i)  // OBJ has 9 digits: float32 within a micrometre
+    ASSERT_NEAR(at<float>(pc2, 32 + 4 * (3 * 36 * 4 + 3 * i + 1)), positions[i].y(), 1e-6);
+  const std::string usda = read_bytes(dir + "/cloth.usda");
+  EXPECT_NE(usda.find("def Mesh \"collider_0\""), std::string::npos);  // the sphere
+  EXPECT_NE(usda.find("def Mesh \"ground_0\""), std::string::npos);
+  fs::rename(dir + "/cloth.pc2", dir + "/run.pc2");
+  const CliResult e = run_cli(fmt::format("export {} --format pc2,mdd", dir));
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_EQ(read_bytes(dir + "/cloth.pc2").size(), pc2.size());
+  const CliResult again = run_cli(fmt::format("export {} --format mdd", dir));
+  EXPECT_EQ(again.code, 3) << again.output;  // refuses to replace without --force
+  const CliResult bad = run_cli(fmt::format("export {} --format fbx", dir));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("unknown format 'fbx'"), std::string::npos) << bad.output;
+}
+
+TEST(Cache, FormatsKeyIsValidated) {
+  EXPECT_THROW(load_scene("drape", {{"output.formats", "[\"obj\", \"obj\"]"}}), Error);
+  EXPECT_THROW(load_scene("drape", {{"output.formats", "abc"}}), Error);
+  const Settings s = load_scene("drape", {{"output.formats", "pc2,glb"}});
+  EXPECT_FALSE(s.output.obj);
+  EXPECT_EQ(s.output.caches, (std::vector<std::string>{"pc2", "glb"}));
+  EXPECT_TRUE(load_scene("drape").output.obj);
+}
+
+}  // namespace
+}  // namespace drape::test
