@@ -29,7 +29,8 @@ CacheMesh ground(const Vec3& point, const Vec3& normal, double half, const std::
   const Vec3 a = n.cross(any).normalized() * half, b = n.cross(a).normalized() * half;
   CacheMesh m;
   m.name = name;
-  for (const Vec3& c : {point - a - b, point + a - b, point + a + b, point - a + b})
+  const Vec3 corners[4] = {point - a - b, point + a - b, point + a + b, point - a + b};
+  for (const Vec3& c : corners)
     m.positions.insert(m.positions.end(), {float(c.x()), float(c.y()), float(c.z())});
   // Counter-clockwise seen from the side the normal points to: (a x b) . n > 0 for this order.
   const bool ccw = a.cross(b).dot(n) > 0.0;

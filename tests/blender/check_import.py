@@ -48,15 +48,17 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 scene.render.fps = fps  # the glTF importer turns seconds into frames at the scene's rate
 clients = {}
-glb = imported(bpy.ops.import_scene.gltf, filepath=f"{run_dir}/cloth.glb")
+# Shading "SMOOTH": Debian's Blender 3.4 with NumPy 1.24 fails in the default "NORMALS" path
+# (np.bool, removed from NumPy).
+glb = imported(bpy.ops.import_scene.gltf, filepath=f"{run_dir}/cloth.glb", import_shading="SMOOTH")
 clients["glb"] = next(o for o in glb if o.name.startswith("cloth"))
 for fmt in ("pc2", "mdd"):
     obj = imported(bpy.ops.wm.obj_import, filepath=f"{run_dir}/frame_0000.obj")[0]
     cache = obj.modifiers.new(name=fmt, type="MESH_CACHE")
     cache.cache_format = fmt.upper()
     cache.filepath = f"{run_dir}/cloth.{fmt}"
-    # The cache holds drape's Y-up coordinates; the OBJ importer turned the mesh Z-up.
-    cache.forward_axis, cache.up_axis = "NEG_Z", "POS_Y"
+    # The cache holds drape's Y-up coordinates as the OBJ does: the importer turns the object
+    # Z-up by its matrix, so the cache keeps the modifier's default axes.
     clients[fmt] = obj
 
 worst = 0.0
