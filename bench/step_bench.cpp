@@ -1,5 +1,6 @@
-// Google Benchmark: one frame of the built-in report scene (drape without self-collision) at several grid sizes, per solver.
-// Substeps grow with the grid so the explicit integrators stay stable (dt ~ spacing).
+// Google Benchmark: one frame of the built-in report scene (drape without self-collision) at
+// several grid sizes, per solver. Substeps grow with the grid so the explicit integrators stay
+// stable (dt ~ spacing).
 #include <drape/drape.h>
 
 #include <benchmark/benchmark.h>

@@ -33,7 +33,8 @@ struct Frames {
   // exists.
   std::vector<float> expected(std::size_t f) const {
     std::vector<float> out;
-    for (const Vec3& p : positions[f]) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
+    for (const Vec3& p : positions[f])
+      out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
     if (positions[f].size() == 4) out.insert(out.end(), out.begin() + 3, out.begin() + 6);
     return out;
   }
@@ -57,8 +58,7 @@ Frames make_frames() {
 
 std::string write_all(const std::string& name, const Frames& fr) {
   const std::string dir = scratch_dir(name);
-  CacheWriter w(dir,
-                {CacheFormat::kPc2, CacheFormat::kMdd, CacheFormat::kGlb, CacheFormat::kUsda},
+  CacheWriter w(dir, {CacheFormat::kPc2, CacheFormat::kMdd, CacheFormat::kGlb, CacheFormat::kUsda},
                 60.0);
   for (std::size_t f = 0; f < fr.positions.size(); ++f)
     w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
@@ -152,8 +152,8 @@ TEST(Cache, GlbRoundTripsThroughTinyGltf) {
   tinygltf::Model g;
   tinygltf::TinyGLTF loader;
   std::string error, warning;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&g, &error, &warning,
-                                        write_all("cache_glb", fr) + "/cloth.glb"))
+  ASSERT_TRUE(
+      loader.LoadBinaryFromFile(&g, &error, &warning, write_all("cache_glb", fr) + "/cloth.glb"))
       << error;
   ASSERT_EQ(g.meshes.size(), 3u);  // cloth, the moving collider, the ground
   auto floats = [&](int accessor) {

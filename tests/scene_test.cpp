@@ -205,3 +205,23 @@ TEST(SceneFiles, BareBuiltinNameWinsOverAFileOfThatName) {
 
 }  // namespace
 }  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// The default scene is the report's Fig. 5 set-up with self-collision on; `report` keeps the
+// report's exact model (issue 22: the first preview a user sees must not pass through itself).
+TEST(SceneFiles, DefaultIsTheReportSceneWithSelfCollision) {
+  const Settings d = load_scene(kDefaultScene), r = load_scene("report");
+  EXPECT_TRUE(d.collision.self);
+  EXPECT_FALSE(r.collision.self);
+  EXPECT_EQ(d.cloth.nu, r.cloth.nu);
+  EXPECT_EQ(d.cloth.nv, r.cloth.nv);
+  EXPECT_EQ(d.material.stretch_warp, r.material.stretch_warp);
+  EXPECT_EQ(d.material.bending, BendingModel::kSprings);
+  EXPECT_EQ(d.simulation.substeps, r.simulation.substeps);
+  EXPECT_EQ(d.colliders.size(), r.colliders.size());
+}
+
+}  // namespace
+}  // namespace drape::test

@@ -75,8 +75,8 @@ void check_cache_sizes(const Settings& settings, std::size_t particles, int fram
   const auto& c = settings.output.caches;
   if (std::find(c.begin(), c.end(), "glb") == c.end()) return;
   const double samples = double(frames / settings.output.every + 1);
-  const double bytes = samples * (double(cache_bytes_per_frame(CacheFormat::kGlb, particles)) +
-                                  4.0 * samples);
+  const double bytes =
+      samples * (double(cache_bytes_per_frame(CacheFormat::kGlb, particles)) + 4.0 * samples);
   if (bytes > double(std::numeric_limits<std::uint32_t>::max()))
     throw Error(ErrorKind::kInput,
                 fmt::format("output.formats: the .glb of {} particles x {} frames would be "
@@ -87,8 +87,9 @@ void check_cache_sizes(const Settings& settings, std::size_t particles, int fram
 
 CLI::App* add_export(CLI::App& app, ExportOptions& o) {
   CLI::App* cmd = app.add_subcommand(
-      "export", "convert a finished run folder's OBJ frames to PC2, MDD, glTF (.glb) or USD "
-                "(.usda), without simulating again");
+      "export",
+      "convert a finished run folder's OBJ frames to PC2, MDD, glTF (.glb) or USD "
+      "(.usda), without simulating again");
   cmd->add_option("dir", o.dir, "the run's output folder")->required();
   cmd->add_option("--format", o.formats, "formats, comma-separated: pc2, mdd, glb, usda")
       ->required();
@@ -135,8 +136,9 @@ int export_run(const ExportOptions& o) {
   sets.push_back(Override{"output.formats", o.formats});
   const Settings settings = load_scene(record.scene, sets);
   if (settings.output.obj)
-    throw Error(ErrorKind::kInput, "--format: the OBJ frames are what export reads; name the "
-                                   "formats to write (pc2, mdd, glb, usda)");
+    throw Error(ErrorKind::kInput,
+                "--format: the OBJ frames are what export reads; name the "
+                "formats to write (pc2, mdd, glb, usda)");
   for (const std::string& name : settings.output.caches) {
     const fs::path file = dir / cache_file_name(*cache_format(name));
     if (fs::exists(file, ec) && !o.force)

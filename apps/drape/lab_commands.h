@@ -13,9 +13,9 @@ int list_materials();
 // their ".part" temporaries), and the list its help and the README give. NNNN is a frame
 // number, 4 digits or more (frame_file_name).
 inline const std::vector<std::string> kRunOutputs = {
-    "frame_NNNN.obj", "stats.csv",      "tears.csv", "run.toml",
-    "preview.png",    "checkpoint.bin", "video.mp4", "render/frame_NNNN.png",
-    "cloth.pc2",      "cloth.mdd",      "cloth.glb", "cloth.usda",
+    "frame_NNNN.obj",  "stats.csv",      "tears.csv", "run.toml",
+    "preview.png",     "checkpoint.bin", "video.mp4", "render/frame_NNNN.png",
+    "cloth.pc2",       "cloth.mdd",      "cloth.glb", "cloth.usda",
     "cloth.spool.part"};
 inline const std::vector<std::string> kLabDrapeOutputs = {"shadow.png", "frame_rest.obj"};
 // "frame_NNNN.obj, stats.csv, ..." for messages and help.

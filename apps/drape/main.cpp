@@ -1,4 +1,5 @@
-// The drape command line: run, export, scenes, info, bench, materials, lab. Uses only the public API.
+// The drape command line: run, export, scenes, info, bench, materials, lab. Uses only the public
+// API.
 #include <drape/drape.h>
 
 #include "bench_commands.h"
@@ -288,7 +289,8 @@ CLI::App* add_info(CLI::App& app, InfoOptions& info_opts) {
 
 CLI::App* add_bench(CLI::App& app, cli::BenchOptions& bench_opts) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "time the step loop");
-  bench_cmd->add_option("--scene", bench_opts.scene, "scene to time (default: report, the report's model)");
+  bench_cmd->add_option("--scene", bench_opts.scene,
+                        "scene to time (default: report, the report's model)");
   bench_cmd->add_option("--grid", bench_opts.grid, "grid size N (N x N particles)")
       ->check(CLI::Range(2, 4096));
   bench_cmd->add_option("--solver", bench_opts.solver, "solver name");
@@ -351,7 +353,7 @@ struct Commands {
   cli::CantileverOptions cantilever;
   cli::DrapeOptions drape;
   cli::ExportOptions export_;
-  CLI::App *export_cmd = nullptr;
+  CLI::App* export_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *render_cmd = nullptr, *view_cmd = nullptr, *scenes_cmd = nullptr,
            *info_cmd = nullptr, *bench_cmd = nullptr, *materials_cmd = nullptr,
            *cantilever_cmd = nullptr, *drape_cmd = nullptr;

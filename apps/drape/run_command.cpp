@@ -222,8 +222,7 @@ int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, F
   if (!o.quiet)
     print_summary(settings, sim, last, totals, std::max(1, frames - first + 1), wall, dir,
                   writer.has_pictures(), video);
-  if (!o.quiet && !caches.empty())
-    fmt::print("  caches:          {}\n", fmt::join(caches, ", "));
+  if (!o.quiet && !caches.empty()) fmt::print("  caches:          {}\n", fmt::join(caches, ", "));
   return 0;
 }
 

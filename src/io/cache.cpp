@@ -47,7 +47,8 @@ std::uint64_t uv_key(float u, float v) {
 
 float squared_distance(const std::vector<float>& p, std::size_t a, std::size_t b) {
   float d = 0.0f;
-  for (std::size_t k = 0; k < 3; ++k) d += (p[3 * a + k] - p[3 * b + k]) * (p[3 * a + k] - p[3 * b + k]);
+  for (std::size_t k = 0; k < 3; ++k)
+    d += (p[3 * a + k] - p[3 * b + k]) * (p[3 * a + k] - p[3 * b + k]);
   return d;
 }
 
@@ -96,7 +97,9 @@ std::optional<CacheFormat> cache_format(std::string_view name) {
   return std::nullopt;
 }
 
-const char* cache_format_name(CacheFormat format) { return entry(format).name; }
+const char* cache_format_name(CacheFormat format) {
+  return entry(format).name;
+}
 
 std::string cache_file_name(CacheFormat format) {
   return std::string("cloth.") + entry(format).name;
@@ -123,9 +126,13 @@ CacheWriter::CacheWriter(const std::string& dir, std::vector<CacheFormat> format
 
 CacheWriter::~CacheWriter() = default;
 
-int CacheWriter::frames() const { return spool_->frames(); }
+int CacheWriter::frames() const {
+  return spool_->frames();
+}
 
-bool CacheWriter::resume(int last_frame) { return spool_->resume(last_frame); }
+bool CacheWriter::resume(int last_frame) {
+  return spool_->resume(last_frame);
+}
 
 void CacheWriter::add_frame(double time, const Model& m, const State& s,
                             const std::vector<CacheMesh>& colliders) {
@@ -134,7 +141,8 @@ void CacheWriter::add_frame(double time, const Model& m, const State& s,
   w.xyz.resize(3 * n);
   w.uv.resize(2 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    w.xyz[3 * i] = float(s.x[i]), w.xyz[3 * i + 1] = float(s.y[i]), w.xyz[3 * i + 2] = float(s.z[i]);
+    w.xyz[3 * i] = float(s.x[i]), w.xyz[3 * i + 1] = float(s.y[i]),
+              w.xyz[3 * i + 2] = float(s.z[i]);
     w.uv[2 * i] = float(m.u[i]), w.uv[2 * i + 1] = float(m.v[i]);
   }
   w.triangles.clear();

@@ -44,7 +44,8 @@ struct Json {
     static const char* types[] = {"", "SCALAR", "VEC2", "VEC3"};
     if (accessor_count++) accessors += ",";
     accessors += fmt::format(
-        "{{\"bufferView\":{},\"byteOffset\":{},\"componentType\":{},\"count\":{},\"type\":\"{}\"{}}}",
+        "{{\"bufferView\":{},\"byteOffset\":{},\"componentType\":{},\"count\":{},\"type\":\"{}\"{}}"
+        "}",
         view, byte_offset, component, count, types[type_size], extra);
     return accessor_count - 1;
   }
@@ -120,21 +121,23 @@ void mesh_json(Json& j, const GlbMesh& m, std::size_t targets_view, std::size_t&
   if (m.animated)
     for (int f = 0; f < frames; ++f) {
       const float* b = &m.bounds[6 * std::size_t(f)];
-      const std::size_t a =
-          j.accessor(targets_view, target_offset + std::size_t(f) * frame_bytes, m.vertices, 3,
-                     bounds_json(b, b + 3));
+      const std::size_t a = j.accessor(targets_view, target_offset + std::size_t(f) * frame_bytes,
+                                       m.vertices, 3, bounds_json(b, b + 3));
       targets += fmt::format("{}{{\"POSITION\":{}}}", f ? "," : "", a);
       names += fmt::format("{}\"frame_{:04d}\"", f ? "," : "", f);
     }
   if (m.animated) target_offset += v3;
   if (!j.meshes.empty()) j.meshes += ",";
   j.meshes += fmt::format(
-      "{{\"name\":\"{}\",\"primitives\":[{{\"attributes\":{{{}}},\"indices\":{},\"mode\":4{}}}]{}}}",
+      "{{\"name\":\"{}\",\"primitives\":[{{\"attributes\":{{{}}},\"indices\":{},\"mode\":4{}}}]{}}"
+      "}",
       m.name, attributes, idx, m.animated ? ",\"targets\":[" + targets + "]" : "",
       m.animated ? ",\"extras\":{\"targetNames\":[" + names + "]}" : "");
 }
 
-void put(std::FILE* f, const std::vector<float>& v) { std::fwrite(v.data(), 4, v.size(), f); }
+void put(std::FILE* f, const std::vector<float>& v) {
+  std::fwrite(v.data(), 4, v.size(), f);
+}
 
 // The JSON chunk (padded to 4 bytes); j.offset is then the BIN chunk's length.
 std::string glb_json(const CacheSpool& spool, const std::vector<GlbMesh>& meshes, Json& j) {
@@ -142,10 +145,10 @@ std::string glb_json(const CacheSpool& spool, const std::vector<GlbMesh>& meshes
   const std::size_t nf = std::size_t(frames);
   std::size_t frame_bytes = 0;  // every moving mesh's displacement, per frame
   for (const GlbMesh& m : meshes) frame_bytes += m.animated ? 12 * m.vertices : 0;
-  const std::size_t times = j.accessor(
-      j.view(4 * nf, 0), 0, nf, 1,
-      fmt::format(",\"min\":[{}],\"max\":[{}]", float(spool.times().front()),
-                  float(spool.times().back())));
+  const std::size_t times =
+      j.accessor(j.view(4 * nf, 0), 0, nf, 1,
+                 fmt::format(",\"min\":[{}],\"max\":[{}]", float(spool.times().front()),
+                             float(spool.times().back())));
   const std::size_t weights = j.accessor(j.view(4 * nf * nf, 0), 0, nf * nf, 1, "");
   // The static data's views (3 a mesh, and the cloth's uv), then one view of every target.
   const std::size_t targets_view = j.view_count + 3 * meshes.size() + (meshes[0].uv ? 1 : 0);

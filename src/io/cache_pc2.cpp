@@ -13,8 +13,7 @@ static_assert(std::endian::native == std::endian::little, "PC2 is little-endian"
 
 void write_pc2(std::FILE* f, CacheSpool& spool) {
   char header[32] = "POINTCACHE2";  // 12 bytes with its terminating zero
-  const std::int32_t version = 1, points = std::int32_t(spool.vertices()),
-                     samples = spool.frames();
+  const std::int32_t version = 1, points = std::int32_t(spool.vertices()), samples = spool.frames();
   const float start = 0.0f, rate = 1.0f;
   std::memcpy(header + 12, &version, 4);
   std::memcpy(header + 16, &points, 4);

@@ -37,8 +37,8 @@ void CacheSpool::take_colliders(const std::vector<CacheMesh>& colliders) {
     SpoolMesh& m = colliders_[i];
     const std::vector<float>& p = colliders[i].positions;
     if (p.size() != 3 * m.vertices)
-      throw Error(ErrorKind::kIo, fmt::format("{}: collider {} changed its vertex count", path_,
-                                              m.name));
+      throw Error(ErrorKind::kIo,
+                  fmt::format("{}: collider {} changed its vertex count", path_, m.name));
     if (m.first.empty())
       m.first = p;
     else if (!m.animated && p != m.first)
@@ -53,8 +53,7 @@ void CacheSpool::write_record(const Record& r, const std::vector<std::int32_t>& 
   if (!file_) {
     file_ = std::fopen(path_.c_str(), "wb");
     if (!file_)
-      throw Error(ErrorKind::kIo,
-                  fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+      throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
   }
   bool ok = std::fwrite(&r, sizeof r, 1, file_) == 1;
   ok = ok && std::fwrite(parents.data(), 4, parents.size(), file_) == parents.size();

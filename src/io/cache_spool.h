@@ -60,8 +60,8 @@ class CacheSpool {
   void take_colliders(const std::vector<CacheMesh>& colliders);
   bool read_record(std::FILE* f, Record& r, std::vector<std::int32_t>& parents,
                    std::vector<float>& data);
-  void write_record(const Record& r, const std::vector<std::int32_t>& parents,
-                    const float* xyz, std::size_t xyz_floats, const std::vector<float>& collider);
+  void write_record(const Record& r, const std::vector<std::int32_t>& parents, const float* xyz,
+                    std::size_t xyz_floats, const std::vector<float>& collider);
 
   std::string path_;
   double fps_;

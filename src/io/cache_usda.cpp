@@ -15,8 +15,8 @@ void print_vectors(std::FILE* f, const float* p, std::size_t n) {
   fmt::memory_buffer out;
   out.push_back('[');
   for (std::size_t i = 0; i < n; ++i)
-    fmt::format_to(std::back_inserter(out), "{}({}, {}, {})", i ? ", " : "", p[3 * i],
-                   p[3 * i + 1], p[3 * i + 2]);
+    fmt::format_to(std::back_inserter(out), "{}({}, {}, {})", i ? ", " : "", p[3 * i], p[3 * i + 1],
+                   p[3 * i + 2]);
   out.push_back(']');
   std::fwrite(out.data(), 1, out.size(), f);
 }
@@ -84,16 +84,18 @@ void write_usda(std::FILE* f, CacheSpool& spool) {
   print_topology(f, spool.triangles());
   fmt::print(f, "        uniform token subdivisionScheme = \"none\"\n");
   print_samples(f, spool, "point3f[] points", -1);
-  fmt::print(f, "        normal3f[] normals (\n            interpolation = \"vertex\"\n        )\n");
+  fmt::print(f,
+             "        normal3f[] normals (\n            interpolation = \"vertex\"\n        )\n");
   print_samples(f, spool, "normal3f[] normals", -2);
   if (spool.uv().size() == 2 * spool.vertices()) {
     fmt::memory_buffer out;
     fmt::format_to(std::back_inserter(out), "        texCoord2f[] primvars:st = [");
     for (std::size_t i = 0; i < spool.vertices(); ++i)
-      fmt::format_to(std::back_inserter(out), "{}({}, {})", i ? ", " : "",
-                     spool.uv()[2 * i], spool.uv()[2 * i + 1]);
-    fmt::format_to(std::back_inserter(out), "] (\n            interpolation = \"vertex\"\n"
-                                            "        )\n");
+      fmt::format_to(std::back_inserter(out), "{}({}, {})", i ? ", " : "", spool.uv()[2 * i],
+                     spool.uv()[2 * i + 1]);
+    fmt::format_to(std::back_inserter(out),
+                   "] (\n            interpolation = \"vertex\"\n"
+                   "        )\n");
     std::fwrite(out.data(), 1, out.size(), f);
   }
   fmt::print(f, "    }}\n");
