@@ -214,6 +214,29 @@ TEST(Cache, RunAndExportWriteTheSameCaches) {
   EXPECT_NE(bad.output.find("unknown format 'fbx'"), std::string::npos) << bad.output;
 }
 
+// A killed run leaves its spool; a resumed one cuts it back to the checkpoint and goes on: the
+// caches end as an uninterrupted run's.
+TEST(Cache, ResumedSpoolGivesTheSameFiles) {
+  const Frames fr = make_frames();
+  const std::string whole = read_bytes(write_all("cache_whole", fr) + "/cloth.pc2");
+  const std::string dir = scratch_dir("cache_resumed");
+  {
+    CacheWriter killed(dir, {CacheFormat::kPc2}, 60.0);
+    for (std::size_t f = 0; f < 3; ++f)  // all three frames spooled, then "killed"
+      killed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+  }
+  ASSERT_TRUE(fs::exists(dir + "/cloth.spool.part"));
+  CacheWriter resumed(dir, {CacheFormat::kPc2}, 60.0);
+  ASSERT_TRUE(resumed.resume(0));  // the checkpoint was at frame 0
+  EXPECT_EQ(resumed.frames(), 1);
+  for (std::size_t f = 1; f < 3; ++f)
+    resumed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+  resumed.finish();
+  EXPECT_EQ(read_bytes(dir + "/cloth.pc2"), whole);
+  CacheWriter none(scratch_dir("cache_no_spool"), {CacheFormat::kPc2}, 60.0);
+  EXPECT_FALSE(none.resume(0));
+}
+
 TEST(Cache, FormatsKeyIsValidated) {
   EXPECT_THROW(load_scene("drape", {{"output.formats", "[\"obj\", \"obj\"]"}}), Error);
   EXPECT_THROW(load_scene("drape", {{"output.formats", "abc"}}), Error);
