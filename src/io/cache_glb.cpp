@@ -32,10 +32,12 @@ struct Json {
   std::string accessors, views, meshes;
   std::size_t accessor_count = 0, view_count = 0, offset = 0;
   // A buffer view of `bytes` at the current offset; returns its index.
-  std::size_t view(std::size_t bytes, int target) {
+  // `stride`: given when several vertex accessors share the view (glTF 2.0, 3.6.2.4).
+  std::size_t view(std::size_t bytes, int target, int stride = 0) {
     if (view_count++) views += ",";
-    views += fmt::format("{{\"buffer\":0,\"byteOffset\":{},\"byteLength\":{}{}}}", offset, bytes,
-                         target ? fmt::format(",\"target\":{}", target) : "");
+    views += fmt::format("{{\"buffer\":0,\"byteOffset\":{},\"byteLength\":{}{}{}}}", offset, bytes,
+                         target ? fmt::format(",\"target\":{}", target) : "",
+                         stride ? fmt::format(",\"byteStride\":{}", stride) : "");
     offset += bytes;
     return view_count - 1;
   }
@@ -154,7 +156,7 @@ std::string glb_json(const CacheSpool& spool, const std::vector<GlbMesh>& meshes
   const std::size_t targets_view = j.view_count + 3 * meshes.size() + (meshes[0].uv ? 1 : 0);
   std::size_t target_offset = 0;
   for (const GlbMesh& m : meshes) mesh_json(j, m, targets_view, target_offset, frame_bytes, frames);
-  j.view(frame_bytes * nf, 34962);
+  j.view(frame_bytes * nf, 34962, 12);
   std::string nodes, channels, node_list;
   for (std::size_t i = 0; i < meshes.size(); ++i) {
     nodes += fmt::format("{}{{\"name\":\"{}\",\"mesh\":{}}}", i ? "," : "", meshes[i].name, i);
