@@ -12,6 +12,10 @@ option(DRAPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(DRAPE_BUILD_TESTS "Build the tests" ON)
 option(DRAPE_BUILD_BENCH "Build the benchmarks" ON)
 option(DRAPE_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library)" OFF)
+# The Python module (python/): Debian's interpreter, whose packages (pybind11-dev, python3-numpy)
+# are the ones installed; a python3 earlier on PATH (pyenv) does not see them.
+set(DRAPE_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the interpreter the module is for")
+include(cmake/python.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -119,11 +123,19 @@ target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY 
 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
                apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
-               apps/drape/viewer_input.cpp apps/drape/viewer_panels.cpp)
+               apps/drape/viewer_input.cpp apps/drape/viewer_panels.cpp apps/drape/sweep_command.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
 target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt
                       PkgConfig::GLFW PkgConfig::IMGUI PkgConfig::EPOXY)
 
+if(DRAPE_PYTHON)
+  add_subdirectory(python)
+  # `drape sweep` runs the interpreter on the package: the build tree's, else the installed one.
+  target_compile_definitions(drape_cli PRIVATE
+    DRAPE_PYTHON_EXECUTABLE="${DRAPE_PYTHON_EXECUTABLE}"
+    DRAPE_PYTHON_BUILD_DIR="${CMAKE_BINARY_DIR}/python"
+    DRAPE_PYTHON_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${DRAPE_PYTHON_INSTALL_DIR}")
+endif()
 if(DRAPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

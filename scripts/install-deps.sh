@@ -6,9 +6,12 @@ packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev libcli11-d
           libtinyobjloader-dev libfmt-dev libgtest-dev libbenchmark-dev libbullet-dev libstb-dev
           clang-format libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
           libimgui-dev xvfb xauth ffmpeg
-          clang libclang-rt-14-dev libomp-dev)  # the fuzz build: clang, libFuzzer, OpenMP
+          clang libclang-rt-14-dev libomp-dev  # the fuzz build: clang, libFuzzer, OpenMP
+          pybind11-dev python3-dev)  # the Python module (python/), for /usr/bin/python3
 # The test suite's real clients and tools, one line per use.
-test_packages=()
+test_packages=(
+  python3-numpy python3-pytest python3-distributed python3-matplotlib  # tests/python, examples/
+)
 if [ "${1:-}" = "--test" ]; then
   packages+=("${test_packages[@]}")
 fi

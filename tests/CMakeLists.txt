@@ -47,7 +47,22 @@ if(CLANG_FORMAT)
   file(GLOB_RECURSE DRAPE_FORMATTED CONFIGURE_DEPENDS
        ${CMAKE_SOURCE_DIR}/include/*.h ${CMAKE_SOURCE_DIR}/src/*.h ${CMAKE_SOURCE_DIR}/src/*.cpp
        ${CMAKE_SOURCE_DIR}/apps/*.h ${CMAKE_SOURCE_DIR}/apps/*.cpp ${CMAKE_SOURCE_DIR}/tests/*.h
-       ${CMAKE_SOURCE_DIR}/tests/*.cpp ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+       ${CMAKE_SOURCE_DIR}/tests/*.cpp ${CMAKE_SOURCE_DIR}/bench/*.cpp
+       ${CMAKE_SOURCE_DIR}/python/*.h ${CMAKE_SOURCE_DIR}/python/*.cpp)
   add_test(NAME Format.ClangFormatIsClean
            COMMAND ${CLANG_FORMAT} --dry-run -Werror ${DRAPE_FORMATTED})
+endif()
+
+# The Python module and sweeps (tests/python, pytest) for Debian's interpreter, with the module
+# from this build. Not in the sanitizer build (DRAPE_PYTHON is OFF there).
+if(DRAPE_PYTHON)
+  set(python_tests ${CMAKE_SOURCE_DIR}/tests/python)
+  add_test(NAME Python.module COMMAND ${DRAPE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                      ${python_tests}/test_module.py)
+  add_test(NAME Python.sweep COMMAND ${DRAPE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                     ${python_tests}/test_sweep.py
+                                     ${python_tests}/test_sweep_scheduler.py)
+  set_tests_properties(Python.module Python.sweep PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DRAPE_CLI=$<TARGET_FILE:drape_cli>;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endif()

@@ -6,6 +6,7 @@
 #include "progress.h"
 #include "render_commands.h"
 #include "run_command.h"
+#include "sweep_command.h"
 #include "viewer.h"
 
 #include <fmt/format.h>
@@ -346,6 +347,7 @@ struct Commands {
   cli::BenchOptions bench;
   cli::CantileverOptions cantilever;
   cli::DrapeOptions drape;
+  CLI::App* sweep_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *render_cmd = nullptr, *view_cmd = nullptr, *scenes_cmd = nullptr,
            *info_cmd = nullptr, *bench_cmd = nullptr, *materials_cmd = nullptr,
            *cantilever_cmd = nullptr, *drape_cmd = nullptr;
@@ -361,6 +363,13 @@ void add_commands(CLI::App& app, Commands& c) {
   c.bench_cmd = add_bench(app, c.bench);
   c.materials_cmd = app.add_subcommand("materials", "list the material library");
   std::tie(c.cantilever_cmd, c.drape_cmd) = add_lab(app, c.cantilever, c.drape);
+  // Every argument (--help too) goes to the Python runner: drape sweep SWEEP.toml --out DIR.
+  c.sweep_cmd = app.add_subcommand("sweep",
+                                   "run a sweep file's cases on Dask (python3 -m "
+                                   "drape.sweep; see its --help)");
+  c.sweep_cmd->prefix_command();
+  c.sweep_cmd->allow_extras();
+  c.sweep_cmd->set_help_flag();
 }
 
 int run_command(const Commands& c) {
@@ -373,6 +382,7 @@ int run_command(const Commands& c) {
   if (*c.materials_cmd) return cli::list_materials();
   if (*c.cantilever_cmd) return cli::lab_cantilever(c.cantilever);
   if (*c.drape_cmd) return cli::lab_drape(c.drape);
+  if (*c.sweep_cmd) return cli::sweep(c.sweep_cmd->remaining());
   return 0;
 }
 

@@ -1,0 +1,172 @@
+# drape.Simulation, the lab and the libraries from Python.
+import threading
+
+import numpy as np
+import pytest
+
+import drape
+
+TINY = {"cloth.grid": [6, 6], "simulation.substeps": 20}
+STATS_COLUMNS = ("frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,pieces,"
+                 "collider_penetrations,self_intersections,cg_iterations,cg_residual,step_ms")
+
+
+def test_the_readme_line_runs_hanging():
+    s = drape.Simulation("hanging")
+    s.run(10)
+    assert s.positions.shape == (70 * 70, 3)
+    assert s.frame == 10
+    assert s.time == pytest.approx(10 / 60)
+
+
+def test_positions_are_one_read_only_array_that_follows_the_state():
+    s = drape.Simulation("hanging", overrides=TINY)
+    a = s.positions
+    assert a is s.positions and np.shares_memory(a, s.positions)
+    assert a.dtype == np.float64 and a.shape == (36, 3)
+    assert not a.flags.writeable and a.base is not None
+    with pytest.raises(ValueError):
+        a[0, 0] = 1.0
+    before = a.copy()
+    s.step()
+    assert not np.array_equal(before, a)  # the same array, refreshed by the step
+    assert np.array_equal(a, s.positions)
+    assert a[:, 1].mean() < before[:, 1].mean()  # falling
+
+
+def test_written_velocities_are_taken_at_the_next_step():
+    still, pushed = (drape.Simulation("hanging", overrides=TINY) for _ in range(2))
+    v = pushed.velocities
+    assert v.flags.writeable and v.shape == (36, 3)
+    v[:, 0] = 1.0  # m/s along x
+    still.step(), pushed.step()
+    dx = pushed.positions[:, 0].mean() - still.positions[:, 0].mean()
+    assert dx > 0.005
+
+
+def test_rest_positions_and_triangles():
+    s = drape.Simulation("hanging", overrides=TINY)
+    rest, tri = s.rest_positions, s.triangles
+    assert rest.shape == (36, 3) and not rest.flags.writeable
+    assert np.allclose(rest, s.positions)
+    assert tri.dtype == np.int32 and tri.shape == (2 * 25, 3) and not tri.flags.writeable
+    assert tri.min() == 0 and tri.max() == 35
+
+
+def test_stats_are_the_stats_csv_columns():
+    s = drape.Simulation("hanging", overrides=TINY)
+    s.run(3)
+    st = s.stats()
+    assert ",".join(st) == STATS_COLUMNS
+    assert st["frame"] == 3 and st["kinetic"] > 0.0
+
+
+def test_a_dict_scene_is_the_same_as_its_file():
+    import tomllib
+    with open("scenes/hanging.toml", "rb") as f:
+        scene = tomllib.load(f)
+    scene["cloth"]["grid"] = [6, 6]
+    scene["simulation"]["substeps"] = 20
+    a, b = drape.Simulation(scene), drape.Simulation("hanging", overrides=TINY)
+    a.run(5), b.run(5)
+    assert np.array_equal(a.positions, b.positions)
+
+
+def test_overrides_and_the_libraries():
+    s = drape.Simulation("hanging", overrides={"simulation.substeps": 40, **{"cloth.grid": [5, 5]}})
+    assert s.dt == pytest.approx(1 / (60 * 40))
+    assert "hanging" in drape.scenes() and "default" in drape.materials()
+    assert drape.materials()["default"]["density"] == pytest.approx(0.2)
+
+
+def test_scene_errors_are_value_errors_with_the_cli_message(tmp_path):
+    with pytest.raises(drape.SceneError) as e:
+        drape.Simulation("hanging", overrides={"simulation.substeps": -1})
+    assert isinstance(e.value, ValueError) and "simulation.substeps" in str(e.value)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[simulation]\nfps = 60\nsubsteps = \"many\"\n")
+    with pytest.raises(drape.SceneError) as e:
+        drape.Simulation(str(bad))
+    assert str(e.value).startswith(f"{bad}:3:") and e.value.line == 3
+    with pytest.raises(drape.SceneError):
+        drape.Simulation("no-such-scene")
+
+
+def test_a_blow_up_raises_blow_up_error():
+    s = drape.Simulation("hanging", overrides={**TINY, "simulation.substeps": 1,
+                                               "simulation.solver": "explicit-euler"})
+    with pytest.raises(drape.BlowUpError) as e:
+        s.run(200)
+    assert isinstance(e.value, drape.Error) and "frame" in str(e.value)
+
+
+def test_the_viewers_edits():
+    s = drape.Simulation("hanging", overrides=TINY)
+    assert s.is_pinned(0) or s.is_pinned(5)
+    s.pin([17]), s.run(5)
+    assert s.is_pinned(17)
+    assert np.allclose(s.positions[17], s.rest_positions[17])
+    s.unpin([17])
+    assert not s.is_pinned(17)
+    s.grab(20, (0.0, 2.0, 0.0))
+    assert s.grabbed == 20
+    s.run(5), s.release()
+    assert s.grabbed == -1
+    before = s.positions[30].copy()
+    s.move([30], (0.0, 0.0, 1.0), 0.5)
+    s.run(3)
+    assert s.positions[30, 2] - before[2] == pytest.approx(3 / 60, rel=0.05)
+    with pytest.raises(drape.SceneError):
+        s.pin([10_000])
+
+
+def test_a_cut_adds_particles_and_new_arrays():
+    s = drape.Simulation("hanging", overrides=TINY)
+    old = s.positions
+    edges = s.cut((-0.6, 1.5, 0.01), (0.6, 1.5, 0.01), at_rest=True)
+    assert edges > 0
+    assert len(s.positions) > len(old) and s.positions is not old
+    assert len(s.rest_positions) == len(s.positions)
+
+
+def test_run_calls_back_and_stops_on_false():
+    s = drape.Simulation("hanging", overrides=TINY)
+    seen = []
+    s.run(10, callback=lambda sim: seen.append(sim.frame) or sim.frame < 4)
+    assert seen == [1, 2, 3, 4] and s.frame == 4
+
+
+def test_run_releases_the_gil():
+    s = drape.Simulation("hanging", overrides={"cloth.grid": [20, 20]})
+    frames = 60
+    worker = threading.Thread(target=s.run, args=(frames,))
+    seen = set()
+    worker.start()
+    while worker.is_alive():
+        seen.add(s.frame)  # only possible while run() holds no GIL
+    worker.join()
+    assert s.frame == frames
+    assert seen - {0, frames}, "the main thread never ran during run()"
+
+
+def test_a_second_thread_on_one_simulation_is_refused():
+    s = drape.Simulation("hanging", overrides={"cloth.grid": [20, 20]})
+    worker = threading.Thread(target=s.run, args=(400,))
+    worker.start()
+    while s.frame < 1:  # the worker is inside run()
+        pass
+    with pytest.raises(RuntimeError, match="another thread"):
+        s.step()
+    assert s.frame < 400
+    worker.join()
+
+
+def test_the_lab_returns_dicts():
+    d = drape.lab.drape("default", edge=0.02)
+    assert 0.0 < d["coefficient"] < 1.0 and d["nodes"] >= 0
+    assert d["shadow"].dtype == np.uint8 and d["particles"] > 100
+    c = drape.lab.cantilever("default", segments=8)
+    assert c["bending_length"] == pytest.approx(c["overhang"] / 2)
+    assert c["rigidity"] > 0.0 and c["tries"]
+    with pytest.raises(drape.SceneError):
+        drape.lab.drape("no-such-material")
