@@ -20,11 +20,11 @@ void register_errors(py::module_& m) {
   // drape.Error is the base of all three, so `except drape.Error` catches any of them.
   static py::exception<Error> base(m, "Error", PyExc_Exception);
   static py::handle scene = PyErr_NewException(
-      "drape._drape.SceneError", py::make_tuple(base, PyExc_ValueError).ptr(), nullptr);
+      "drape.SceneError", py::make_tuple(base, py::handle(PyExc_ValueError)).ptr(), nullptr);
   static py::handle blow_up = PyErr_NewException(
-      "drape._drape.BlowUpError", py::make_tuple(base, PyExc_RuntimeError).ptr(), nullptr);
-  static py::handle io = PyErr_NewException("drape._drape.FileError",
-                                            py::make_tuple(base, PyExc_OSError).ptr(), nullptr);
+      "drape.BlowUpError", py::make_tuple(base, py::handle(PyExc_RuntimeError)).ptr(), nullptr);
+  static py::handle io = PyErr_NewException(
+      "drape.FileError", py::make_tuple(base, py::handle(PyExc_OSError)).ptr(), nullptr);
   m.attr("SceneError") = scene;
   m.attr("BlowUpError") = blow_up;
   m.attr("FileError") = io;

@@ -161,7 +161,7 @@ void bind_edits(py::class_<PySimulation>& c) {
   c.def(
        "pin",
        [](PySimulation& s, const std::vector<std::int32_t>& particles) {
-         return s.edit([&](Simulation& sim) {
+         s.edit([&](Simulation& sim) {
            for (std::int32_t p : particles) sim.set_pinned(p, true);
            return 0;
          });
@@ -170,7 +170,7 @@ void bind_edits(py::class_<PySimulation>& c) {
       .def(
           "unpin",
           [](PySimulation& s, const std::vector<std::int32_t>& particles) {
-            return s.edit([&](Simulation& sim) {
+            s.edit([&](Simulation& sim) {
               for (std::int32_t p : particles) sim.set_pinned(p, false);
               return 0;
             });
@@ -181,7 +181,7 @@ void bind_edits(py::class_<PySimulation>& c) {
           "move",
           [](PySimulation& s, const std::vector<std::int32_t>& particles,
              const std::array<double, 3>& velocity, double duration) {
-            return s.edit([&](Simulation& sim) {
+            s.edit([&](Simulation& sim) {
               sim.move(particles, vec3(velocity), duration);
               return 0;
             });
@@ -199,7 +199,7 @@ void bind_edits(py::class_<PySimulation>& c) {
       .def(
           "grab",
           [](PySimulation& s, std::int32_t particle, const std::array<double, 3>& target) {
-            return s.edit([&](Simulation& sim) {
+            s.edit([&](Simulation& sim) {
               sim.grab(particle, vec3(target));
               return 0;
             });
@@ -207,7 +207,7 @@ void bind_edits(py::class_<PySimulation>& c) {
           py::arg("particle"), py::arg("target"),
           "pulls the particle towards target (m), as the viewer's mouse drag")
       .def("release", [](PySimulation& s) {
-        return s.edit([](Simulation& sim) {
+        s.edit([](Simulation& sim) {
           sim.release();
           return 0;
         });
