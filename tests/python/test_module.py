@@ -93,10 +93,10 @@ def test_scene_errors_are_value_errors_with_the_cli_message(tmp_path):
 
 
 def test_a_blow_up_raises_blow_up_error():
-    s = drape.Simulation("hanging", overrides={**TINY, "simulation.substeps": 1,
-                                               "simulation.solver": "explicit-euler"})
+    s = drape.Simulation("hanging", overrides={"cloth.grid": [20, 20], "simulation.substeps": 1})
     with pytest.raises(drape.BlowUpError) as e:
         s.run(200)
+    assert 0 < s.frame < 200
     assert isinstance(e.value, drape.Error) and "frame" in str(e.value)
 
 

@@ -70,7 +70,7 @@ def test_a_blow_up_and_a_bad_input_are_rows(tmp_path, client):
         "simulation.solver" = "xpbd"
         frames = 3
         [[case]]
-        "simulation.solver" = "explicit-euler"
+        "cloth.grid" = [20, 20]
         "simulation.substeps" = 1
         [[case]]
         "material.density" = -1.0
