@@ -1,7 +1,7 @@
 """The textile lab's two standard tests (include/drape/lab.h), returning dicts.
 
-    drape.lab.cantilever("cotton")["rigidity"]      # N*m, ASTM D1388
-    drape.lab.drape("cotton", edge=0.01)["coefficient"]  # DC, Cusick (BS 5058 / ISO 9073-9)
+    drape.lab.cantilever("denim")["rigidity"]          # N*m, ASTM D1388
+    drape.lab.drape("silk", edge=0.01)["coefficient"]  # DC, Cusick (BS 5058 / ISO 9073-9)
 
 `overrides` change the generated scene as `drape lab ... --set` does, e.g.
 {"material.density": 0.3, "material.bend_warp": 2e-5}.

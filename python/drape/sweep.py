@@ -9,7 +9,7 @@ SWEEP.toml (see README.md, "Sweeps"):
     kind = "run"            # "run" (a scene), "drape" or "cantilever" (the lab's tests)
     scene = "hanging"       # run: a scene file (relative to this file) or a built-in name
     frames = 30             # run: frames per case
-    material = "cotton"     # lab: the library material
+    material = "denim"      # lab: the library material
     samples = 8             # [random] only: how many cases
     seed = 1                # [random] only
     threads = 1             # solver threads per case (simulation.threads)
