@@ -19,7 +19,11 @@ if(DRAPE_PYTHON AND NOT pybind11_FOUND)
                       "${DRAPE_PYTHON_EXECUTABLE} (python3-dev)")
 endif()
 if(DRAPE_PYTHON)
-  # The extension is a shared object that takes the static libraries in.
+  # The extension is a shared object that takes the static libraries in, so they are -fPIC.
+  # -fPIC alone also lets every global function be interposed at load time, which keeps GCC from
+  # inlining them inside the library (drape bench --grid 70 measured 4 % slower than the default
+  # PIE build); nothing in drape relies on interposition.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 message(STATUS "Python module: ${DRAPE_PYTHON} (${DRAPE_PYTHON_EXECUTABLE})")
