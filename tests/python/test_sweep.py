@@ -147,10 +147,12 @@ def test_a_bad_sweep_file_says_where(tmp_path):
 
 
 def test_a_case_whose_workers_keep_dying_is_worker_lost():
+    from types import SimpleNamespace
+
     from distributed import KilledWorker
 
     class Died:
         def exception(self):
-            return KilledWorker("drape-case-x", "tcp://127.0.0.1:1", 3)
+            return KilledWorker("drape-case-x", SimpleNamespace(address="tcp://127.0.0.1:1"), 3)
 
     assert sweep._row_of_failure(Died())["status"] == "worker lost"
