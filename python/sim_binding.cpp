@@ -49,18 +49,19 @@ class PySimulation {
   void frames(int count, const py::object& callback) {
     if (count < 0) throw py::value_error("run: frames must be 0 or more");
     Guard guard(busy_);
+    // The mirrors are fresh here and after a callback, the only times Python can write them.
+    write_back_velocities();
     try {
       for (int f = 0; f < count; ++f) {
-        write_back_velocities();
         {
           py::gil_scoped_release release;
           sim_->advance_frame();
         }
         if (callback.is_none()) continue;
         refresh();
-        if (py::object more = callback(py::cast(this, py::return_value_policy::reference));
-            !more.is_none() && !py::cast<bool>(more))
-          break;
+        py::object more = callback(py::cast(this, py::return_value_policy::reference));
+        write_back_velocities();
+        if (!more.is_none() && !py::cast<bool>(more)) break;
       }
     } catch (...) {
       refresh();

@@ -44,6 +44,28 @@ def test_written_velocities_are_taken_at_the_next_step():
     assert dx > 0.005
 
 
+def test_run_gives_the_bits_of_steps_and_of_a_callback_run():
+    a, b, c = (drape.Simulation("hanging", overrides=TINY) for _ in range(3))
+    a.run(6)
+    for _ in range(6):
+        b.step()
+    c.run(6, callback=lambda sim: None)
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.positions, c.positions)
+    assert np.array_equal(a.velocities, b.velocities)
+    assert a.positions[:, 1].min() < a.rest_positions[:, 1].min() - 0.01  # it fell
+
+
+def test_a_callback_can_push_the_cloth():
+    still, pushed = (drape.Simulation("hanging", overrides=TINY) for _ in range(2))
+
+    def push(sim):
+        if sim.frame == 2:
+            sim.velocities[:, 0] += 1.0
+
+    still.run(4), pushed.run(4, callback=push)
+    assert pushed.positions[:, 0].mean() - still.positions[:, 0].mean() > 0.005
+
+
 def test_rest_positions_and_triangles():
     s = drape.Simulation("hanging", overrides=TINY)
     rest, tri = s.rest_positions, s.triangles
