@@ -210,7 +210,7 @@ def run_case(kind, settings, params, folder):
             row.update(_lab_figures(kind, options, overrides, folder))
     except drape.BlowUpError as e:
         row.update(status="blew up", error=str(e))
-    except (drape.SceneError, drape.FileError, TypeError) as e:
+    except (drape.SceneError, drape.FileError, ValueError, TypeError) as e:  # a parameter
         row.update(status="bad input", error=str(e))
     except Exception as e:  # a bug, not the case's fault: recorded, and rerun next time
         row.update(status="error", error=f"{type(e).__name__}: {e}")
