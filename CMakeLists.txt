@@ -78,6 +78,7 @@ add_library(drape
   src/solvers/implicit_euler.cpp
   src/solvers/xpbd.cpp
   src/solvers/registry.cpp
+  src/solvers/step_choice.cpp
   src/collision/collide.cpp
   src/collision/box.cpp
   src/collision/capsule.cpp
@@ -118,7 +119,8 @@ target_include_directories(drape_render PUBLIC ${CMAKE_SOURCE_DIR}/include
 target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY fmt::fmt)
 
 add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_commands.cpp
-               apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/bench_commands.cpp apps/drape/viewer.cpp
+               apps/drape/render_commands.cpp apps/drape/run_command.cpp apps/drape/bench_commands.cpp
+               apps/drape/bench_scaling.cpp apps/drape/viewer.cpp
                apps/drape/viewer_input.cpp apps/drape/viewer_panels.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
 target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt

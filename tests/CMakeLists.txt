@@ -20,7 +20,9 @@ add_executable(drape_tests
   checkpoint_test.cpp
   allocation_test.cpp
   soak_test.cpp
-  input_test.cpp)
+  input_test.cpp
+  implicit_euler_test.cpp
+  step_choice_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape drape::lab drape::render GTest::gtest fmt::fmt

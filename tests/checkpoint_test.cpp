@@ -21,11 +21,16 @@ std::string file_text(const std::string& path) {
   return s.str();
 }
 
-// stats.csv without its last column (step_ms, a wall-clock timing).
+// stats.csv without its step_ms column (a wall-clock timing).
 std::string physics_columns(const std::string& path) {
   std::istringstream in(file_text(path));
   std::string out;
-  for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+  for (std::string line; std::getline(in, line);) {
+    std::size_t begin = 0;  // step_ms is column 13 (from 0); solver_converged follows it
+    for (int c = 0; c < 13 && begin != std::string::npos; ++c) begin = line.find(',', begin) + 1;
+    const std::size_t end = line.find(',', begin);
+    out += line.substr(0, begin) + (end == std::string::npos ? "" : line.substr(end + 1)) + "\n";
+  }
   return out;
 }
 

@@ -58,7 +58,8 @@ TEST(Chain, ImplicitEulerElongationWithinOnePercent) {
 }
 
 TEST(Chain, XpbdElongationWithinTwoPercentAtDefaultSettings) {
-  const SimulationSettings defaults;  // 60 fps x 80 substeps, 1 iteration
+  SimulationSettings defaults;  // 60 fps, 1 iteration, at the scenes' 80 substeps
+  defaults.substeps = 80;
   const double expected = kLinkMass * kG * kLinks * (kLinks + 1) / (2.0 * kLinkK);
   const double got = chain_elongation("xpbd", defaults.dt(), defaults.fps * defaults.substeps * 20);
   EXPECT_NEAR(got, expected, 0.02 * expected);
@@ -122,7 +123,7 @@ TEST(Xpbd, ZeroComplianceChainIsInextensible) {
   for (int i = 0; i <= kLinks; ++i) points.emplace_back(0.0, -kLinkRest * i, 0.0);
   Model model = particles_model(points, kLinkMass);
   for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, INFINITY, 2.0);
-  const double h = SimulationSettings().dt();
+  const double h = 1.0 / (60.0 * 80.0);  // s, 80 substeps at 60 fps
   SolverOptions options;
   options.iterations = 4;
   Integration it(std::move(model), "xpbd", h, Vec3(0, -kG, 0), options);

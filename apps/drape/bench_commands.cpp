@@ -106,17 +106,18 @@ int bench_compare(const BenchOptions& o) {
 // stay stable: their limit dt ~ sqrt(m/k) shrinks like the spacing when k is kept per width.
 int bench(const BenchOptions& o) {
   if (o.compare) return bench_compare(o);
+  if (o.scaling) return bench_scaling(o);
   Settings base = load_scene(o.scene);
   std::vector<Override> sets;
   if (base.cloth.is_grid()) {
     sets.push_back({"cloth.grid", fmt::format("[{}, {}]", o.grid, o.grid)});
-    sets.push_back({"simulation.substeps",
-                    std::to_string(o.substeps > 0 ? o.substeps : substeps_for_grid(base, o.grid))});
+    const int substeps = o.substeps > 0 ? o.substeps : substeps_for_grid(base, o.grid);
+    sets.push_back({"simulation.substeps", substeps > 0 ? std::to_string(substeps) : "auto"});
   }
   if (!o.solver.empty()) sets.push_back({"simulation.solver", o.solver});
   if (o.threads > 0) sets.push_back({"simulation.threads", std::to_string(o.threads)});
   for (const std::string& text : o.sets) sets.push_back(parse_override(text));
-  const Settings s = load_scene(o.scene, sets);
+  const Settings s = Simulation(load_scene(o.scene, sets)).settings();  // "auto" resolved
   std::vector<double> ms_per_frame;
   std::size_t particles = 0, springs = 0;
   for (int r = 0; r < o.repeats; ++r) {

@@ -18,8 +18,12 @@ struct BenchOptions {
   int threads = 0;
   int substeps = 0;  // 0: the scene's, scaled with the grid
   bool compare = false;
-  std::vector<std::string> sets;  // --set overrides, applied after the options above
+  bool scaling = false;                  // --scaling: the peer scene at each of `grids`
+  std::vector<int> grids{64, 128, 256};  // --grids, for --scaling
+  std::vector<std::string> sets;         // --set overrides, applied after the options above
 };
 int bench(const BenchOptions& o);
+// `--scaling` (apps/drape/bench_scaling.cpp).
+int bench_scaling(const BenchOptions& o);
 
 }  // namespace drape::cli

@@ -204,8 +204,9 @@ int info(const InfoOptions& o) {
     fmt::print("bending:     the report's skip-one springs, {} N/m\n", s.material.bend_spring);
   fmt::print("triangles:   {}\n", m.triangles.size() / 3);
   fmt::print("mass:        {:.6g} kg ({} kg/m^2)\n", m.total_mass, s.material.density);
-  fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps)\n", s.simulation.solver,
-             sim.dt(), s.simulation.fps, s.simulation.substeps);
+  fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps{})\n", s.simulation.solver,
+             sim.dt(), s.simulation.fps, sim.settings().simulation.substeps,
+             s.simulation.auto_substeps() ? ", chosen by the solver: substeps = \"auto\"" : "");
   fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
   fmt::print("pinned:      {} particles\n", sim.kinematics().pinned.size());
   for (const ColliderSettings& c : s.colliders) print_collider(c);
@@ -299,6 +300,12 @@ CLI::App* add_bench(CLI::App& app, cli::BenchOptions& bench_opts) {
   bench_cmd->add_flag(
       "--compare", bench_opts.compare,
       "run every solver to t = 1 s against a small-step reference and print a table");
+  bench_cmd->add_flag("--scaling", bench_opts.scaling,
+                      "the peer scene at growing grids with each large-step solver, and the "
+                      "fitted exponent of ms/frame against the particles");
+  bench_cmd->add_option("--grids", bench_opts.grids, "grids for --scaling (default 64,128,256)")
+      ->delimiter(',')
+      ->check(CLI::Range(4, 2048));
   bench_cmd->add_option("--repeats", bench_opts.repeats, "repeats (the median is printed)")
       ->check(CLI::PositiveNumber);
   bench_cmd->add_option("--set,-s", bench_opts.sets,

@@ -125,7 +125,24 @@ struct RunTotals {
   double step_ms = 0.0;
   int done = 0;  // frames complete
   std::size_t worst_penetrations = 0, worst_intersections = 0;
+  int unconverged = 0;  // frames whose linear solve stopped at its iteration cap
 };
+
+// Once a run, at the first frame whose linear solve stopped at its cap: the step was not solved
+// to cg_tolerance, so the motion is damped or wrong (a stiff strip creeps instead of settling).
+void warn_unconverged(const Simulation& sim, const FrameStats& stats, int frame) {
+  const SimulationSettings& s = sim.settings().simulation;
+  fmt::print(stderr,
+             "drape: warning: frame {}: {}'s conjugate gradients stopped at the cap of {} "
+             "iterations before reaching cg_tolerance = {:.3g} (relative residual {:.3g} at the "
+             "frame's last step); the step is not solved and the motion is off. Raise the cap "
+             "(--set "
+             "simulation.cg_max_iterations={}), take more substeps (--set "
+             "simulation.substeps={}) or use a softer stretch. stats.csv's solver_converged "
+             "column marks each such frame with 0.\n",
+             frame, s.solver, s.cg_max_iterations, s.cg_tolerance, stats.solver_residual,
+             4 * s.cg_max_iterations, 2 * std::max(1, s.substeps));
+}
 
 // Frames first .. frames, a checkpoint after every `every`-th (once the frame is written).
 void step_frames(Simulation& sim, int first, int frames, FrameWriter& writer,
@@ -139,6 +156,7 @@ void step_frames(Simulation& sim, int first, int frames, FrameWriter& writer,
     totals.step_ms += stats.step_ms;
     totals.worst_penetrations = std::max(totals.worst_penetrations, stats.collider_penetrations);
     totals.worst_intersections = std::max(totals.worst_intersections, stats.self_intersections);
+    if (!stats.solver_converged && totals.unconverged++ == 0) warn_unconverged(sim, stats, f);
     totals.done = f;
     progress.update(f);
   }
@@ -161,6 +179,10 @@ void print_summary(const Settings& settings, const Simulation& sim, const FrameS
              last.self_intersections, totals.worst_intersections,
              settings.collision.self ? "" : "; self-collision is off");
   fmt::print("  max strain:      {:.4f}\n", last.max_strain);
+  if (totals.unconverged > 0)
+    fmt::print("  not converged:   {} frame{} (CG at its cap of {} iterations)\n",
+               totals.unconverged, totals.unconverged == 1 ? "" : "s",
+               settings.simulation.cg_max_iterations);
   fmt::print("  output:          {}/ ({}stats.csv{}, run.toml{})\n", dir.string(),
              settings.output.obj ? "frame_NNNN.obj, " : "", tearing ? ", tears.csv" : "",
              fs::exists(dir / "preview.png") ? ", preview.png" : "");

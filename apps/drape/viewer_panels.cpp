@@ -57,10 +57,11 @@ void Viewer::solver_panel() {
       }
     ImGui::EndCombo();
   }
-  dirty_ |= ImGui::SliderInt("substeps", &edited_.simulation.substeps, 1, 400);
+  // 0 is "auto": the solver's own step (solvers/step_choice.cpp), shown below as dt.
+  dirty_ |= ImGui::SliderInt("substeps (0 = auto)", &edited_.simulation.substeps, 0, 400);
   if (edited_.simulation.solver == "xpbd")
     dirty_ |= ImGui::SliderInt("iterations", &edited_.simulation.iterations, 1, 50);
-  ImGui::Text("dt = %.3g s", edited_.simulation.dt());
+  ImGui::Text("dt = %.3g s (%d substeps)", sim_->dt(), sim_->settings().simulation.substeps);
 }
 
 void Viewer::material_panel() {

@@ -16,7 +16,11 @@ using Vec3 = Eigen::Vector3d;
 struct SimulationSettings {
   double duration = 5.0;  // s, simulated time of a run
   int fps = 60;           // frames per second (one output frame each)
-  int substeps = 80;      // solver steps per frame: dt = 1 / (fps * substeps)
+  // Solver steps per frame, dt = 1 / (fps * substeps); kAutoSubsteps ("auto", the default):
+  // the solver picks them from the scene when the simulation is made (solvers/step_choice.cpp),
+  // and Simulation::settings() holds the number chosen.
+  static constexpr int kAutoSubsteps = 0;
+  int substeps = kAutoSubsteps;
   std::string solver = "symplectic-euler";
   Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
   int threads = 0;  // worker threads, 0 = all cores; results are the same bits for any count
@@ -27,7 +31,8 @@ struct SimulationSettings {
   // its rest distance of the nearest pinned particle, which holds inextensible cloth at few sweeps.
   bool tethers = false;
 
-  double dt() const { return 1.0 / (double(fps) * double(substeps)); }
+  bool auto_substeps() const { return substeps == kAutoSubsteps; }
+  double dt() const { return 1.0 / (double(fps) * double(substeps)); }  // once substeps is set
   int frame_count() const;  // frames in `duration` (rounded to nearest)
 };
 

@@ -28,7 +28,10 @@ struct FrameStats {
   std::size_t self_intersections = 0;     // pairs of the cloth's triangles that intersect
   long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
   double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
-  double step_ms = 0.0;             // wall time of the frame's steps
+  // implicit-euler: every step of the frame reached cg_tolerance (false: CG stopped at
+  // cg_max_iterations in at least one); true for the solvers that do not iterate to a tolerance.
+  bool solver_converged = true;
+  double step_ms = 0.0;  // wall time of the frame's steps
 };
 
 // The substeps that keep a grid scene's explicit stability margin when its grid becomes

@@ -93,7 +93,8 @@ void write_obj(const std::string& path, const Model& m, const State& s) {
 
 const char* StatsWriter::header() {
   return "frame,time,kinetic,potential,elastic,total,max_strain,broken_springs,pieces,"
-         "collider_penetrations,self_intersections,cg_iterations,cg_residual,step_ms";
+         "collider_penetrations,self_intersections,cg_iterations,cg_residual,step_ms,"
+         "solver_converged";
 }
 
 CsvFile::CsvFile(const std::string& path, const char* header) : path_(path) {
@@ -154,10 +155,10 @@ void CsvFile::flush() {
 
 void StatsWriter::write(const FrameStats& s) {
   fmt::print(csv_.file(),
-             "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{},{:.3g},{:.3f}\n", s.frame,
-             s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain, s.broken_springs,
-             s.pieces, s.collider_penetrations, s.self_intersections, s.solver_iterations,
-             s.solver_residual, s.step_ms);
+             "{},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{},{},{},{},{:.3g},{:.3f},{}\n",
+             s.frame, s.time, s.kinetic, s.potential, s.elastic, s.total, s.max_strain,
+             s.broken_springs, s.pieces, s.collider_penetrations, s.self_intersections,
+             s.solver_iterations, s.solver_residual, s.step_ms, s.solver_converged ? 1 : 0);
   csv_.flush();
 }
 

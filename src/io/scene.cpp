@@ -89,7 +89,13 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
            fmt::format("{:g} s at {} fps is {:g} frames; a run has at most {} (shorten "
                        "simulation.duration or lower simulation.fps)",
                        s.duration, s.fps, frames, detail::kMaxFrames));
-  r.read("substeps", s.substeps, Range::closed(1, 1000000));
+  if (const toml::node* n = t.get("substeps"); n && n->is_string()) {
+    std::string word;
+    r.read("substeps", word, {"auto"});
+    s.substeps = SimulationSettings::kAutoSubsteps;
+  } else {
+    r.read("substeps", s.substeps, Range::closed(1, 1000000));
+  }
   r.read("solver", s.solver, solver_names());
   r.read("gravity", s.gravity);
   r.read("threads", s.threads, Range::closed(0, 256));

@@ -10,6 +10,7 @@
 #include "collision/self.h"
 #include "sim/checks.h"
 #include "solvers/solver.h"
+#include "solvers/step_choice.h"
 #include "tearing/progressive.h"
 #include "tearing/split.h"
 #include "tearing/threshold.h"
@@ -23,7 +24,7 @@
 namespace drape {
 
 int substeps_for_grid(const Settings& scene, int n) {
-  if (!scene.cloth.is_grid()) return scene.simulation.substeps;
+  if (!scene.cloth.is_grid() || scene.simulation.auto_substeps()) return scene.simulation.substeps;
   const int base = std::max(scene.cloth.nu, scene.cloth.nv) - 1;
   return std::max(1, int(std::ceil(scene.simulation.substeps * double(n - 1) / double(base))));
 }
@@ -36,6 +37,14 @@ int SimulationSettings::frame_count() const {
 }
 
 namespace {
+
+// The settings with `substeps = "auto"` replaced by the solver's choice for the model.
+Settings resolve_substeps(Settings s) {
+  if (!s.simulation.auto_substeps()) return s;
+  Kinematics scratch;
+  s.simulation.substeps = choose_substeps(s, build_model(s, &scratch));
+  return s;
+}
 
 // The step context's inputs: what every step of the run reads.
 std::unique_ptr<StepContext> make_context(const Settings& s) {
@@ -51,7 +60,7 @@ std::unique_ptr<StepContext> make_context(const Settings& s) {
 }  // namespace
 
 Simulation::Simulation(Settings settings)
-    : settings_(std::move(settings)),
+    : settings_(resolve_substeps(std::move(settings))),
       model_(build_model(settings_, &kinematics_)),
       state_(State::from_model(model_)),
       solver_(make_solver(settings_.simulation.solver, SolverOptions::from(settings_.simulation))),
@@ -227,6 +236,7 @@ void Simulation::rebake(const std::vector<std::int32_t>& held_before, bool topol
 void Simulation::advance_frame() {
   const auto begin = std::chrono::steady_clock::now();
   context_->solver_iterations = 0;
+  context_->solver_converged = true;
   for (int i = 0; i < settings_.simulation.substeps; ++i) step();
   ++frame_;
   last_frame_ms_ =

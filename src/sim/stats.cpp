@@ -138,6 +138,7 @@ FrameStats Simulation::compute_stats(bool intersections) const {
   f.step_ms = last_frame_ms_;
   f.solver_iterations = context_->solver_iterations;
   f.solver_residual = context_->solver_residual;
+  f.solver_converged = context_->solver_converged;
   return f;
 }
 

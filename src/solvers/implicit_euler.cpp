@@ -67,7 +67,7 @@ void ImplicitEuler::prepare(const Model& model, const Kinematics&, StepContext&)
   angle_out_.assign(3 * na, Vec3::Zero());
   for (auto* v : {&b_, &dv_, &r_, &c_, &q_, &s_, &normal_}) v->assign(n, Vec3::Zero());
   diag_.assign(n, 0.0);
-  precond_.assign(n, Vec3::Zero());
+  precond_.assign(n, Mat3::Zero());
   type_.assign(n, kFree);
 }
 
@@ -148,8 +148,11 @@ void ImplicitEuler::gather(const StepContext& ctx, const std::vector<Vec3>& p,
   }
 }
 
-// Blocks H_e = h^2 K_e + h C_e, the right-hand side h (f0 - h sum K_e (v0_a - v0_b)) and the
-// Jacobi preconditioner.
+// Blocks H_e = h^2 K_e + h C_e, the right-hand side h (f0 - h sum K_e (v0_a - v0_b)) and each
+// particle's diagonal block of A, for the block-Jacobi preconditioner (inverted in advance, once
+// friction has added to it). A block is rotation invariant where the scalar diagonal is not: a
+// strip or sheet hanging at an angle to the axes couples x, y and z in every spring block, and
+// Jacobi on the scalar diagonal then takes about twice the iterations.
 void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
   const double h = ctx.dt;
   const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size()), np = std::ptrdiff_t(m.particle_count);
@@ -188,16 +191,17 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
   for (std::ptrdiff_t i = 0; i < np; ++i) {
     diag_[i] = m.mass[i] + h * ctx.drag * m.area[i];
     Vec3 rhs = h * Vec3(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
-    Vec3 pre = Vec3::Constant(diag_[i]);
+    Mat3 pre = diag_[i] * Mat3::Identity();
     for (std::int32_t k = ctx.adjacency_offset[i]; k < ctx.adjacency_offset[i + 1]; ++k) {
       const std::int32_t entry = ctx.adjacency[k], e = entry >> 1;
       rhs += (entry & 1) ? Vec3(-spring_out_[e]) : spring_out_[e];
-      pre += Vec3(hxx_[e], hyy_[e], hzz_[e]);
+      pre(0, 0) += hxx_[e], pre(0, 1) += hxy_[e], pre(0, 2) += hxz_[e];
+      pre(1, 1) += hyy_[e], pre(1, 2) += hyz_[e], pre(2, 2) += hzz_[e];
     }
     for (std::int32_t k = ctx.hinge_forces.offset[i]; k < ctx.hinge_forces.offset[i + 1]; ++k) {
       const std::size_t slot = std::size_t(ctx.hinge_forces.slot[k]);
       rhs += hinge_out_[slot];
-      pre += hinge_coef_[slot / 4] * hinge_grad_[slot].cwiseAbs2();
+      pre += hinge_coef_[slot / 4] * hinge_grad_[slot] * hinge_grad_[slot].transpose();
     }
     for (std::int32_t k = ctx.angle_forces.offset[i]; k < ctx.angle_forces.offset[i + 1]; ++k) {
       const std::size_t slot = std::size_t(ctx.angle_forces.slot[k]), e = slot / 3;
@@ -205,10 +209,11 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
       const Mat3 j = slot % 3 == 0   ? angle_p1_[e]
                      : slot % 3 == 2 ? angle_p2_[e]
                                      : Mat3(-(angle_p1_[e] + angle_p2_[e]));
-      pre += angle_coef_[e] * (j * j).diagonal();  // J symmetric: diag(J^T J)
+      pre += angle_coef_[e] * (j * j);  // J symmetric: J^T J
     }
     b_[i] = rhs;
-    precond_[i] = pre.cwiseInverse();
+    pre(1, 0) = pre(0, 1), pre(2, 0) = pre(0, 2), pre(2, 1) = pre(1, 2);
+    precond_[i] = pre;
   }
 }
 
@@ -287,7 +292,7 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   assemble(m, s, ctx);
   classify(m, s, ctx);
 
-  add_friction(m, s);
+  add_friction(m, s, ctx);
   // dv starts at the constraint values z: a contact's normal velocity becomes its target.
   for (std::size_t i = 0; i < n; ++i) {
     dv_[i].setZero();
@@ -296,45 +301,7 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
       dv_[i] = (target_[i] - normal_[i].dot(v)) * normal_[i];
     }
   }
-  // Filtered PCG (Baraff & Witkin 1998, fig. 2).
-  s_ = b_;
-  filter(s_);
-  for (std::size_t i = 0; i < n; ++i) s_[i] = precond_[i].cwiseProduct(s_[i]).eval();
-  // delta0 = filter(b)^T P^-1 filter(b): s_ holds P^-1 filter(b), r_ is filter(b) here.
-  r_ = b_;
-  filter(r_);
-  const double delta0 = dot(r_, s_, partial_, ctx.threads);
-  multiply(m, ctx, dv_, q_);
-  for (std::size_t i = 0; i < n; ++i) r_[i] = b_[i] - q_[i];
-  filter(r_);
-  for (std::size_t i = 0; i < n; ++i) c_[i] = precond_[i].cwiseProduct(r_[i]);
-  filter(c_);
-  double delta = dot(r_, c_, partial_, ctx.threads);
-  const double tol2 = cg_tolerance_ * cg_tolerance_;
-  int it = 0;
-  // Below this residual (kg m/s, squared) the system is solved to rounding: a cloth at rest
-  // has b ~ 0, and iterating on rounding noise can lose conjugacy and diverge.
-  constexpr double kFloor = 1e-32;
-  while (it < cg_max_iterations_ && delta > tol2 * delta0 && delta > kFloor) {
-    multiply(m, ctx, c_, q_);
-    filter(q_);
-    const double cq = dot(c_, q_, partial_, ctx.threads);
-    if (!(cq > 0.0)) break;
-    const double alpha = delta / cq;
-    for (std::size_t i = 0; i < n; ++i) {
-      dv_[i] += alpha * c_[i];
-      r_[i] -= alpha * q_[i];
-      s_[i] = precond_[i].cwiseProduct(r_[i]);
-    }
-    const double previous = delta;
-    delta = dot(r_, s_, partial_, ctx.threads);
-    const double beta = delta / previous;
-    for (std::size_t i = 0; i < n; ++i) c_[i] = s_[i] + beta * c_[i];
-    filter(c_);
-    ++it;
-  }
-  ctx.solver_iterations += it;
-  ctx.solver_residual = delta0 > 0.0 ? std::sqrt(std::max(0.0, delta) / delta0) : 0.0;
+  solve(m, ctx);
 
   // The contact impulse along n is what the constraint supplied: (A dv - b) . n, in kg m/s;
   // the next step's friction uses it.
@@ -350,28 +317,88 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   }
 }
 
+// Filtered PCG (Baraff & Witkin 1998, fig. 2) on A dv = b from dv_'s values, with the blocks
+// in precond_ (inverted here).
+void ImplicitEuler::solve(const Model& m, StepContext& ctx) {
+  const std::size_t n = m.particle_count;
+  s_ = b_;
+  filter(s_);
+  for (std::size_t i = 0; i < n; ++i) {
+    precond_[i] = precond_[i].inverse().eval();  // 3x3 by cofactors; SPD, so invertible
+    s_[i] = precond_[i] * s_[i];
+  }
+  // delta0 = filter(b)^T P^-1 filter(b): s_ holds P^-1 filter(b), r_ is filter(b) here.
+  r_ = b_;
+  filter(r_);
+  const double delta0 = dot(r_, s_, partial_, ctx.threads);
+  multiply(m, ctx, dv_, q_);
+  for (std::size_t i = 0; i < n; ++i) r_[i] = b_[i] - q_[i];
+  filter(r_);
+  for (std::size_t i = 0; i < n; ++i) c_[i] = precond_[i] * r_[i];
+  filter(c_);
+  double delta = dot(r_, c_, partial_, ctx.threads);
+  // The residual is relative to the right-hand side or, when that is smaller, to the weight's
+  // impulse over the step (as delta, in J: M (h g)^2): near rest b is the rounding of a force
+  // balance, and asking for 1e-7 of that kept a settled 40-segment strip at the 500 cap every
+  // step. Below kFloor (J) the system is solved to rounding anyway: iterating on rounding
+  // noise can lose conjugacy and diverge.
+  const double weight = m.total_mass * (ctx.dt * ctx.gravity).squaredNorm();
+  const double target = cg_tolerance_ * cg_tolerance_ * std::max(delta0, weight);
+  int it = 0;
+  constexpr double kFloor = 1e-32;
+  while (it < cg_max_iterations_ && delta > target && delta > kFloor) {
+    multiply(m, ctx, c_, q_);
+    filter(q_);
+    const double cq = dot(c_, q_, partial_, ctx.threads);
+    if (!(cq > 0.0)) break;
+    const double alpha = delta / cq;
+    for (std::size_t i = 0; i < n; ++i) {
+      dv_[i] += alpha * c_[i];
+      r_[i] -= alpha * q_[i];
+      s_[i] = precond_[i] * r_[i];
+    }
+    const double previous = delta;
+    delta = dot(r_, s_, partial_, ctx.threads);
+    const double beta = delta / previous;
+    for (std::size_t i = 0; i < n; ++i) c_[i] = s_[i] + beta * c_[i];
+    filter(c_);
+    ++it;
+  }
+  ctx.solver_iterations += it;
+  if (it >= cg_max_iterations_ && delta > target && delta > kFloor) ctx.solver_converged = false;
+  const double scale = std::max(delta0, weight);
+  ctx.solver_residual = scale > 0.0 ? std::sqrt(std::max(0.0, delta) / scale) : 0.0;
+}
+
 // Coulomb friction inside the solve, so that the cloth around a contact sees it. The friction
-// force -mu J/h t (t the sliding direction, J the normal impulse) is linearised about the
-// sliding velocity v_t (relative to the collider's surface) as a tangential damping c = mu J / (h
-// |v_t|): backward Euler then adds h c = mu J / |v_t| to the contact's block in the tangent plane
-// and -h c v_t to b. A slow particle gets a large c and sticks (static friction); a fast one is
-// slowed by at most mu J. (Applying friction after the solve instead, as the explicit solvers do,
-// stalls contact particles that the solve assumed free and stretched the cloth around them by 30 %
-// and more.)
-void ImplicitEuler::add_friction(const Model& m, const State& s) {
+// force -mu J/h t (t the sliding direction, J the normal impulse) is linearised as a tangential
+// damping c: backward Euler adds h c to the contact's block in the tangent plane and -h c v_t to
+// b, so the solve's friction impulse is h c v_t', v_t' the sliding velocity (relative to the
+// collider's surface) at the end of the step. h c = mu J / |v_t'| makes it exactly mu J, with
+// v_t' predicted from the step's forces: v_t + h f_t / m less the friction's own mu J / m.
+// (Linearising about the start's v_t gave mu J |v_t'| / |v_t|: 4 % too much friction on the
+// incline at one step a frame, where the patch gains 2 % of its speed each step.) A particle
+// whose predicted slip is below kSlowest gets the capped c and sticks (static friction).
+// (Applying friction after the solve instead, as the explicit solvers do, stalls contact
+// particles that the solve assumed free and stretched the cloth around them by 30 % and more.)
+void ImplicitEuler::add_friction(const Model& m, const State& s, const StepContext& ctx) {
   constexpr double kSlowest = 1e-4;   // m/s: below this a particle counts as sticking
   constexpr double kSticking = 1e-3;  // m/s: slower than this, static friction applies
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     friction_[i] = 0.0;
     if (type_[i] != kContact || contact_friction_[i] <= 0.0 || impulse_[i] <= 0.0) continue;
+    const Vec3& n = normal_[i];
     const Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) - surface_velocity_[i];  // relative
-    const Vec3 vt = v - normal_[i].dot(v) * normal_[i];
+    const Vec3 vt = v - n.dot(v) * n;
+    const Vec3 f(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
+    const Vec3 free = vt + ctx.dt / m.mass[i] * (f - n.dot(f) * n);  // m/s, without friction
     const double mu = vt.norm() < kSticking ? contact_static_[i] : contact_friction_[i];
-    const double hc = std::min(mu * impulse_[i] / std::max(vt.norm(), kSlowest),
+    const double slip = free.norm() - mu * impulse_[i] / m.mass[i];  // m/s, |v_t'|
+    const double hc = std::min(mu * impulse_[i] / std::max(slip, kSlowest),
                                1e3 * m.mass[i]);  // kg, capped so CG stays well conditioned
     friction_[i] = hc;
     b_[i] -= hc * vt;
-    precond_[i] = (precond_[i].cwiseInverse() + Vec3::Constant(hc)).cwiseInverse();
+    precond_[i] += hc * (Mat3::Identity() - n * n.transpose());
   }
 }
 

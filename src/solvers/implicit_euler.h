@@ -22,8 +22,9 @@ class ImplicitEuler final : public Solver {
   void assemble_angles(const Model& m, const State& s, StepContext& ctx);
   void multiply_angles(const Model& m, const StepContext& ctx, const std::vector<Vec3>& p);
   void classify(const Model& m, const State& s, const StepContext& ctx);
-  void add_friction(const Model& m, const State& s);
+  void add_friction(const Model& m, const State& s, const StepContext& ctx);
   void filter(std::vector<Vec3>& v) const;
+  void solve(const Model& m, StepContext& ctx);
   void multiply(const Model& m, const StepContext& ctx, const std::vector<Vec3>& p,
                 std::vector<Vec3>& out);
   void gather(const StepContext& ctx, const std::vector<Vec3>& p, std::vector<Vec3>& out,
@@ -41,9 +42,10 @@ class ImplicitEuler final : public Solver {
   std::vector<Mat3> angle_p1_, angle_p2_;
   std::vector<double> angle_coef_;
   std::vector<Vec3> angle_out_;
-  // Per particle: mass + h drag area, right-hand side, CG vectors, Jacobi preconditioner.
+  // Per particle: mass + h drag area, right-hand side, CG vectors.
   std::vector<double> diag_;
-  std::vector<Vec3> b_, dv_, r_, c_, q_, s_, precond_;
+  std::vector<Vec3> b_, dv_, r_, c_, q_, s_;
+  std::vector<Mat3> precond_;  // per particle: its diagonal block of A, then (solve) its inverse
   std::vector<std::uint8_t> type_;  // free, fixed, or contact with normal_ (filter S)
   std::vector<Vec3> normal_;
   std::vector<double> contact_friction_, contact_static_;  // kinetic and static mu

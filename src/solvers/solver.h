@@ -67,6 +67,7 @@ struct StepContext {
   // Report, reset by the simulation at the start of a frame (0 for the explicit solvers).
   long long solver_iterations = 0;  // CG iterations (implicit) or constraint sweeps (xpbd)
   double solver_residual = 0.0;     // relative residual of the last linear solve
+  bool solver_converged = true;     // false when a step's linear solve stopped at its cap
 
   // Scratch: the last force evaluation, and the tables that sum it per particle.
   std::vector<double> fx, fy, fz;                       // N, total force on each particle

@@ -1,0 +1,104 @@
+// The step each solver picks for `substeps = "auto"` (the default). One function per rule, so
+// that a solver's rule can be tuned here without touching the solver.
+#include "solvers/step_choice.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace drape {
+
+namespace {
+
+constexpr int kMostSubsteps = 100000;  // per frame: beyond this a scene is not worth running
+
+// Gershgorin bounds, per particle, on the rows of M^-1 K and M^-1 C (stiffness and damping of
+// the springs, bending as k / l^2 on the shortest rest edge): the largest eigenvalue of M^-1 K
+// is at most max_i 2 sum_e k_e / m_i, which is omega_max^2.
+struct RowBounds {
+  double omega2 = 0.0;         // 1/s^2, bound on omega_max^2
+  double damping_ratio = 1e9;  // s, min over particles of sum c / sum k (explicit Euler)
+};
+
+RowBounds row_bounds(const Model& m) {
+  const std::size_t n = m.particle_count;
+  std::vector<double> k(n, 0.0), c(n, 0.0);
+  double shortest = 1e300;
+  for (std::size_t e = 0; e < m.springs.size(); ++e) {
+    if (!std::isfinite(m.springs.stiffness[e])) continue;  // a constraint (xpbd only)
+    for (const std::int32_t p : {m.springs.a[e], m.springs.b[e]}) {
+      k[std::size_t(p)] += m.springs.stiffness[e];
+      c[std::size_t(p)] += m.springs.damping[e];
+    }
+    shortest = std::min(shortest, m.springs.rest[e]);
+  }
+  const double l2 = shortest < 1e300 ? shortest * shortest : 1.0;
+  // A turning angle moves by about 1 / l per metre at each vertex (twice at the middle one).
+  for (std::size_t j = 0; j < m.angles.size(); ++j)
+    for (const std::int32_t p : {m.angles.a[j], m.angles.b[j], m.angles.c[j]})
+      k[std::size_t(p)] += 4.0 * m.angles.stiffness[j] / l2;
+  for (std::size_t j = 0; j < m.hinges.size(); ++j)
+    for (const std::int32_t p : {m.hinges.a[j], m.hinges.b[j], m.hinges.c[j], m.hinges.d[j]})
+      k[std::size_t(p)] += 4.0 * m.hinges.stiffness[j] / l2;
+  RowBounds r;
+  for (std::size_t i = 0; i < n; ++i) {
+    r.omega2 = std::max(r.omega2, 2.0 * k[i] / m.mass[i]);
+    if (k[i] > 0.0 && c[i] > 0.0) r.damping_ratio = std::min(r.damping_ratio, c[i] / k[i]);
+  }
+  return r;
+}
+
+int steps_for(double frame, double dt) {
+  return int(std::clamp(std::ceil(frame / dt), 1.0, double(kMostSubsteps)));
+}
+
+// Symplectic Euler and velocity Verlet are stable for dt < 2 / omega_max (the leapfrog
+// bound); the Gershgorin bound is above omega_max, and 0.9 leaves room for damping and for
+// springs stretched past their rest stiffness by contact.
+int explicit_substeps(const Settings& s, const Model& m) {
+  const RowBounds r = row_bounds(m);
+  return steps_for(1.0 / s.simulation.fps, 0.9 * 2.0 / std::sqrt(std::max(r.omega2, 1e-12)));
+}
+
+// Forward Euler gains energy in every undamped mode: |1 + lambda dt| < 1 for the damped
+// oscillator's lambda = -zeta omega + i omega needs dt < 2 zeta / omega = lambda_max(M^-1 C) /
+// lambda_max(M^-1 K), about sum c / sum k per particle (the spring's damping over stiffness).
+// Undamped cloth gets twenty times the leapfrog step count and still gains energy slowly.
+int forward_euler_substeps(const Settings& s, const Model& m) {
+  const RowBounds r = row_bounds(m);
+  const double leapfrog = 0.9 * 2.0 / std::sqrt(std::max(r.omega2, 1e-12));
+  const double dt =
+      r.damping_ratio < 1e9 ? std::min(leapfrog, 0.9 * r.damping_ratio) : leapfrog / 20.0;
+  return steps_for(1.0 / s.simulation.fps, dt);
+}
+
+// XPBD is stable at any step; its accuracy is how far a correction travels. A Gauss-Seidel
+// sweep carries one about an edge, so a frame takes about one sweep per edge across the sheet
+// (the longer grid side, or sqrt of the particles of a mesh) to hold the strain near 2 %
+// (bench/results/peer-dev-2core.md: 60 substeps at 70^2), with at least 10 steps a frame.
+int xpbd_substeps(const Settings& s, const Model& m) {
+  const double across = s.cloth.is_grid() ? double(std::max(s.cloth.nu, s.cloth.nv) - 1)
+                                          : std::sqrt(double(m.particle_count));
+  const double sweeps = std::max(10.0, across) / std::max(1, s.simulation.iterations);
+  return int(std::clamp(std::ceil(sweeps), 10.0, double(kMostSubsteps)));
+}
+
+// Backward Euler is stable at any step and its friction is exact at one (the incline within
+// 1 %); two steps a frame keep a landing's contact within a step of where it happens and
+// halve its numerical damping at 60 Hz. Below 30 fps, steps of at most 1/60 s.
+int implicit_substeps(const Settings& s, const Model&) {
+  return std::max(2, steps_for(1.0 / s.simulation.fps, 1.0 / 60.0));
+}
+
+}  // namespace
+
+int choose_substeps(const Settings& settings, const Model& model) {
+  const std::string& solver = settings.simulation.solver;
+  if (solver == "xpbd") return xpbd_substeps(settings, model);
+  if (solver == "implicit-euler") return implicit_substeps(settings, model);
+  if (solver == "explicit-euler") return forward_euler_substeps(settings, model);
+  return explicit_substeps(settings, model);  // symplectic-euler, verlet, and any new one
+}
+
+}  // namespace drape

@@ -1,0 +1,60 @@
+// Implicit Euler's iteration cap, reported: stats.csv's solver_converged and a CLI warning.
+// (Its friction at one step a frame is checked on the incline, contact_test.cpp.)
+#include <drape/drape.h>
+
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace drape::test {
+namespace {
+
+std::vector<Override> capped(int cap) {
+  return {{"cloth.grid", "[8, 8]"},
+          {"simulation.solver", "implicit-euler"},
+          {"simulation.substeps", "1"},
+          {"simulation.cg_max_iterations", std::to_string(cap)}};
+}
+
+TEST(ImplicitEuler, AnIterationCapHitClearsSolverConverged) {
+  Simulation loose(load_scene("hanging", capped(500)));
+  Simulation tight(load_scene("hanging", capped(2)));
+  bool loose_converged = true, tight_converged = true;
+  for (int f = 0; f < 3; ++f) {
+    loose.advance_frame();
+    tight.advance_frame();
+    loose_converged = loose_converged && loose.stats().solver_converged;
+    tight_converged = tight_converged && tight.stats().solver_converged;
+  }
+  EXPECT_TRUE(loose_converged);
+  EXPECT_FALSE(tight_converged);
+}
+
+TEST(ImplicitEuler, TheCliWarnsOnceAndMarksTheFramesInStatsCsv) {
+  const std::string dir = scratch_dir("implicit_cap");
+  const CliResult r =
+      run_cli(fmt::format("run hanging --frames 3 --out {} --quiet --set cloth.grid=[8,8] --set "
+                          "simulation.solver=implicit-euler --set simulation.substeps=1 --set "
+                          "simulation.cg_max_iterations=2",
+                          dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::size_t warning = r.output.find("warning: frame ");
+  ASSERT_NE(warning, std::string::npos) << r.output;
+  EXPECT_EQ(warning, r.output.rfind("warning: frame ")) << "warned twice: " << r.output;
+  EXPECT_NE(r.output.find("cg_max_iterations=8"), std::string::npos) << r.output;
+  std::ifstream in(dir + "/stats.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "solver_converged");
+  int unconverged = 0;
+  while (std::getline(in, line)) unconverged += line.substr(line.rfind(',') + 1) == "0";
+  EXPECT_GT(unconverged, 0);
+}
+
+}  // namespace
+}  // namespace drape::test

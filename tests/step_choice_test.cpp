@@ -1,0 +1,77 @@
+// substeps = "auto": each solver's own step (src/solvers/step_choice.cpp).
+#include <drape/drape.h>
+
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+namespace drape::test {
+namespace {
+
+int chosen(const std::string& scene, const std::string& solver) {
+  return Simulation(
+             load_scene(scene, {{"simulation.solver", solver}, {"simulation.substeps", "auto"}}))
+      .settings()
+      .simulation.substeps;
+}
+
+TEST(StepChoice, EachSolverPicksAStepForItsKind) {
+  // drape: a 1.5 m sheet, 70^2 at 500 N/m; the scene gives 80 substeps, auto 64 (stable, and
+  // the sheet settles on the sphere at the same 2 % strain).
+  const int symplectic = chosen("drape", "symplectic-euler");
+  EXPECT_GE(symplectic, 50);
+  EXPECT_LE(symplectic, 160);
+  EXPECT_EQ(chosen("drape", "verlet"), symplectic);
+  EXPECT_GT(chosen("drape", "explicit-euler"), 10 * symplectic);  // it needs damping to win
+  EXPECT_EQ(chosen("drape", "implicit-euler"), 2);
+  EXPECT_EQ(chosen("drape", "xpbd"), 69);  // one sweep per edge across the sheet
+  // An integer is kept as written.
+  EXPECT_EQ(Simulation(load_scene("drape", {{"simulation.substeps", "7"}}))
+                .settings()
+                .simulation.substeps,
+            7);
+}
+
+TEST(StepChoice, AutoIsTheDefaultAndIsRefusedMisspelt) {
+  const Settings s = load_scene_text("[cloth]\ngrid = [5, 5]\n", "<test>", "test", "");
+  EXPECT_TRUE(s.simulation.auto_substeps());
+  EXPECT_GT(Simulation(s).settings().simulation.substeps, 0);
+  try {
+    (void)load_scene_text("[simulation]\nsubsteps = \"automatic\"\n", "<test>", "test", "");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("substeps"), std::string::npos) << e.what();
+  }
+}
+
+// Every built-in scene with every solver at its own step runs a few frames without blowing up
+// (the grids made small to keep it quick).
+TEST(StepChoice, EveryBuiltInSceneRunsWithEverySolverOnAuto) {
+  for (const BuiltinScene& b : builtin_scenes()) {
+    const bool grid = load_scene(b.name).cloth.is_grid();
+    for (const std::string& solver : solver_names()) {
+      if (kSanitized && solver == "explicit-euler") continue;  // thousands of steps a frame
+      std::vector<Override> o = {{"simulation.solver", solver}, {"simulation.substeps", "auto"}};
+      if (grid) o.push_back({"cloth.grid", "[12, 12]"});
+      Simulation sim(load_scene(b.name, o));
+      try {
+        for (int f = 0; f < 3; ++f) sim.advance_frame();
+      } catch (const Error& e) {
+        ADD_FAILURE() << b.name << " with " << solver << ": " << e.what();
+      }
+    }
+  }
+}
+
+TEST(StepChoice, InfoPrintsTheStepChosen) {
+  const CliResult r =
+      run_cli("info incline --set simulation.solver=xpbd --set simulation.substeps=auto");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("60 fps x 10 substeps, chosen by the solver"), std::string::npos)
+      << r.output;
+}
+
+}  // namespace
+}  // namespace drape::test
