@@ -13,24 +13,25 @@ namespace {
 
 constexpr int kMostSubsteps = 100000;  // per frame: beyond this a scene is not worth running
 
-// Gershgorin bounds, per particle, on the rows of M^-1 K and M^-1 C (stiffness and damping of
-// the springs, bending as k / l^2 on the shortest rest edge): the largest eigenvalue of M^-1 K
-// is at most max_i 2 sum_e k_e / m_i, which is omega_max^2.
+// A Gershgorin bound, per particle, on the rows of M^-1 K (the springs, bending as k / l^2 on
+// the shortest rest edge): the largest eigenvalue of M^-1 K, omega_max^2, is at most
+// max_i 2 sum_e k_e / m_i. And the springs' smallest damping over stiffness c / k: the
+// damping rate over omega^2 of the stiffest (structural) mode.
 struct RowBounds {
   double omega2 = 0.0;         // 1/s^2, bound on omega_max^2
-  double damping_ratio = 1e9;  // s, min over particles of sum c / sum k (explicit Euler)
+  double damping_ratio = 1e9;  // s, min over springs of c / k (explicit Euler)
 };
 
 RowBounds row_bounds(const Model& m) {
   const std::size_t n = m.particle_count;
-  std::vector<double> k(n, 0.0), c(n, 0.0);
-  double shortest = 1e300;
+  std::vector<double> k(n, 0.0);
+  double shortest = 1e300, ratio = 1e9;
   for (std::size_t e = 0; e < m.springs.size(); ++e) {
     if (!std::isfinite(m.springs.stiffness[e])) continue;  // a constraint (xpbd only)
-    for (const std::int32_t p : {m.springs.a[e], m.springs.b[e]}) {
+    for (const std::int32_t p : {m.springs.a[e], m.springs.b[e]})
       k[std::size_t(p)] += m.springs.stiffness[e];
-      c[std::size_t(p)] += m.springs.damping[e];
-    }
+    if (m.springs.damping[e] > 0.0 && m.springs.stiffness[e] > 0.0)
+      ratio = std::min(ratio, m.springs.damping[e] / m.springs.stiffness[e]);
     shortest = std::min(shortest, m.springs.rest[e]);
   }
   const double l2 = shortest < 1e300 ? shortest * shortest : 1.0;
@@ -42,10 +43,8 @@ RowBounds row_bounds(const Model& m) {
     for (const std::int32_t p : {m.hinges.a[j], m.hinges.b[j], m.hinges.c[j], m.hinges.d[j]})
       k[std::size_t(p)] += 4.0 * m.hinges.stiffness[j] / l2;
   RowBounds r;
-  for (std::size_t i = 0; i < n; ++i) {
-    r.omega2 = std::max(r.omega2, 2.0 * k[i] / m.mass[i]);
-    if (k[i] > 0.0 && c[i] > 0.0) r.damping_ratio = std::min(r.damping_ratio, c[i] / k[i]);
-  }
+  for (std::size_t i = 0; i < n; ++i) r.omega2 = std::max(r.omega2, 2.0 * k[i] / m.mass[i]);
+  r.damping_ratio = ratio;
   return r;
 }
 
@@ -63,7 +62,7 @@ int explicit_substeps(const Settings& s, const Model& m) {
 
 // Forward Euler gains energy in every undamped mode: |1 + lambda dt| < 1 for the damped
 // oscillator's lambda = -zeta omega + i omega needs dt < 2 zeta / omega = lambda_max(M^-1 C) /
-// lambda_max(M^-1 K), about sum c / sum k per particle (the spring's damping over stiffness).
+// lambda_max(M^-1 K), which for the stiffest mode is about its springs' c / k.
 // Undamped cloth gets twenty times the leapfrog step count and still gains energy slowly.
 int forward_euler_substeps(const Settings& s, const Model& m) {
   const RowBounds r = row_bounds(m);
