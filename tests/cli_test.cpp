@@ -188,3 +188,19 @@ TEST(PeerBench, RunsBothEnginesAtASmallGridAndRefusesBadArguments) {
 
 }  // namespace
 }  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// `bench --scaling` at two tiny grids: both large-step solvers' rows and the fitted exponents.
+TEST(Cli, BenchScalingPrintsTheTableAndTheExponents) {
+  const CliResult r = run_cli("bench --scaling --grids 6,8 --frames 2 --threads 1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* row :
+       {"| 6² | xpbd |", "| 8² | xpbd |", "| 6² | implicit-euler |", "| 8² | implicit-euler |",
+        "xpbd: ms/frame ~ particles^", "implicit-euler: ms/frame ~ particles^"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << "\n" << r.output;
+}
+
+}  // namespace
+}  // namespace drape::test
