@@ -15,11 +15,16 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// stats.csv without its last column (step_ms, a wall-clock timing).
+// stats.csv without its step_ms column (a wall-clock timing).
 std::string stats_without_timing(const std::string& path) {
   std::istringstream in(read_file(path));
   std::string out;
-  for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+  for (std::string line; std::getline(in, line);) {
+    std::size_t begin = 0;  // step_ms is column 13 (from 0); solver_converged follows it
+    for (int c = 0; c < 13 && begin != std::string::npos; ++c) begin = line.find(',', begin) + 1;
+    const std::size_t end = line.find(',', begin);
+    out += line.substr(0, begin) + (end == std::string::npos ? "" : line.substr(end + 1)) + "\n";
+  }
   return out;
 }
 
@@ -179,6 +184,22 @@ TEST(PeerBench, RunsBothEnginesAtASmallGridAndRefusesBadArguments) {
   EXPECT_NE(bad.output.find("--grids: sizes from 2 to 1024"), std::string::npos) << bad.output;
   EXPECT_EQ(run_shell(std::string(DRAPE_PEER_BENCH) + " --frames 3").code, 2);
 #endif
+}
+
+}  // namespace
+}  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// `bench --scaling` at two tiny grids: both large-step solvers' rows and the fitted exponents.
+TEST(Cli, BenchScalingPrintsTheTableAndTheExponents) {
+  const CliResult r = run_cli("bench --scaling --grids 6,8 --frames 2 --threads 1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* row :
+       {"| 6² | xpbd |", "| 8² | xpbd |", "| 6² | implicit-euler |", "| 8² | implicit-euler |",
+        "xpbd: ms/frame ~ particles^", "implicit-euler: ms/frame ~ particles^"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << "\n" << r.output;
 }
 
 }  // namespace

@@ -63,7 +63,8 @@ TEST(Chain, ImplicitEulerElongationWithinOnePercent) {
 // sweeps' noise floor: a position is known to an ulp of the chain's 1.2 m length (1.2e-7 m),
 // and v = dx / h turns that into about 6e-4 m/s at h = 1/4800 s. The elongation is the same.
 TEST(Chain, XpbdElongationWithinTwoPercentAtDefaultSettings) {
-  const SimulationSettings defaults;  // 60 fps x 80 substeps, 1 iteration
+  SimulationSettings defaults;  // 60 fps, 1 iteration, at the scenes' 80 substeps
+  defaults.substeps = 80;
   const double expected = kLinkMass * kG * kLinks * (kLinks + 1) / (2.0 * kLinkK);
   const int steps = defaults.fps * defaults.substeps * 20;
   SolverOptions reference;
@@ -131,7 +132,7 @@ TEST(Xpbd, ZeroComplianceChainIsInextensible) {
   for (int i = 0; i <= kLinks; ++i) points.emplace_back(0.0, -kLinkRest * i, 0.0);
   Model model = particles_model(points, kLinkMass);
   for (int i = 0; i < kLinks; ++i) add_test_spring(model, i, i + 1, kLinkRest, INFINITY, 2.0);
-  const double h = SimulationSettings().dt();
+  const double h = 1.0 / (60.0 * 80.0);  // s, 80 substeps at 60 fps
   SolverOptions options;
   options.iterations = 4;
   Integration it(std::move(model), "xpbd", h, Vec3(0, -kG, 0), options);
