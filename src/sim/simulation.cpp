@@ -15,6 +15,8 @@
 #include "tearing/split.h"
 #include "tearing/threshold.h"
 
+#include <omp.h>
+
 #include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
@@ -52,7 +54,8 @@ std::unique_ptr<StepContext> make_context(const Settings& s) {
   ctx->dt = s.simulation.dt();
   ctx->gravity = s.simulation.gravity;
   ctx->drag = s.material.drag;
-  ctx->threads = s.simulation.threads;
+  ctx->max_threads = s.simulation.threads > 0 ? s.simulation.threads : omp_get_max_threads();
+  ctx->threads = ctx->max_threads;
   ctx->need_spring_lengths = s.tearing.enabled && s.tearing.model == TearingModel::kThreshold;
   return ctx;
 }
@@ -105,8 +108,12 @@ void Simulation::init_tearing() {
                    [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
 }
 
+// One step on the thread count the step's ThreadChoice picks (solvers/thread_choice.h): the
+// same bits for any count, so only the time depends on it.
 void Simulation::step() {
   const double t0 = state_.time, dt = context_->dt;
+  const bool adapt = context_->max_threads > 1;
+  if (adapt) context_->threads = context_->thread_choice.next(context_->max_threads);
   stage_scripted_cuts(t0, dt);
   stage_kinematics(t0, dt);
   stage_grab(dt);
@@ -114,6 +121,7 @@ void Simulation::step() {
   stage_collide();
   stage_clock(dt);
   stage_tear();
+  if (adapt) context_->thread_choice.done();
 }
 
 // The scene's [[cut]]s due by the middle of this step.

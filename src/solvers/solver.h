@@ -9,6 +9,7 @@
 #include <drape/state.h>
 
 #include "io/binary.h"
+#include "solvers/thread_choice.h"
 
 #include <memory>
 #include <span>
@@ -57,10 +58,12 @@ struct ElementForces {
 // each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
   // Inputs, the same for every step of the run.
-  double dt = 0.0;                                 // s, the one time step of the run
-  Vec3 gravity{0.0, -9.81, 0.0};                   // m/s^2
-  double drag = 0.0;                               // N*s/m^3, air drag per unit area
-  int threads = 0;                                 // OpenMP threads, 0 = the runtime's default
+  double dt = 0.0;                // s, the one time step of the run
+  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
+  double drag = 0.0;              // N*s/m^3, air drag per unit area
+  int threads = 0;  // OpenMP threads of this step (the simulation's choice, at most max_threads)
+  int max_threads = 1;                             // the run's threads (simulation.threads or all)
+  detail::ThreadChoice thread_choice;              // picks `threads` step by step
   const detail::ColliderSet* colliders = nullptr;  // for solvers that constrain contacts
   bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
 

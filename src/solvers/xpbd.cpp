@@ -392,7 +392,8 @@ void Xpbd<Real>::advance(const Model& m, State& s, StepContext& ctx) {
   const double h = ctx.dt;
   if (m.particle_count > 0) origin_ = Vec3(s.x[0], s.y[0], s.z[0]);
   const bool parallel = m.particle_count > kParallelGrain || m.springs.size() > 4 * kParallelGrain;
-#pragma omp parallel num_threads(ctx.threads) if (parallel)
+  const int threads = ctx.threads > 0 ? ctx.threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads) if (parallel && threads > 1)
   {
     predict(m, s, ctx);
     for (int it = 0; it < iterations_; ++it) {

@@ -153,6 +153,49 @@ void solve_sse(DistanceTable<float>& t, Particles<float>& particles, std::ptrdif
     scatter4(qa, a), scatter4(qb, b);
   }
 }
+
+// The damping pass four springs at a time, likewise: positions and velocities of both ends
+// transposed in, the velocities transposed back.
+void damp_sse(const DistanceTable<float>& t, Particles<float>& particles, float h,
+              std::ptrdiff_t begin, std::ptrdiff_t end) {
+  float* p = particles.p.data();
+  float* v = particles.v.data();
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), tiny = _mm_set1_ps(1e-18f);
+  const __m128 hh = _mm_set1_ps(h);
+  for (std::ptrdiff_t k = begin; k < end; k += 4) {
+    const __m128 c = _mm_loadu_ps(&t.damping[std::size_t(k)]);
+    if (_mm_movemask_ps(_mm_cmpgt_ps(c, zero)) == 0) continue;
+    float *qa[4], *qb[4], *ua[4], *ub[4];
+    for (int j = 0; j < 4; ++j) {
+      const std::ptrdiff_t a = 4 * std::ptrdiff_t(t.a[std::size_t(k + j)]);
+      const std::ptrdiff_t b = 4 * std::ptrdiff_t(t.b[std::size_t(k + j)]);
+      qa[j] = p + a, qb[j] = p + b, ua[j] = v + a, ub[j] = v + b;
+    }
+    const Ends xa = gather4(qa), xb = gather4(qb);
+    Ends va = gather4(ua), vb = gather4(ub);
+    const __m128 dx = _mm_sub_ps(xa.x, xb.x), dy = _mm_sub_ps(xa.y, xb.y),
+                 dz = _mm_sub_ps(xa.z, xb.z);
+    const __m128 len2 =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    const __m128 w = _mm_add_ps(xa.w, xb.w);
+    const __m128 active = _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(c, zero), _mm_cmpgt_ps(w, zero)),
+                                     _mm_cmpgt_ps(len2, tiny));
+    const __m128 rel = _mm_add_ps(
+        _mm_add_ps(_mm_mul_ps(_mm_sub_ps(va.x, vb.x), dx), _mm_mul_ps(_mm_sub_ps(va.y, vb.y), dy)),
+        _mm_mul_ps(_mm_sub_ps(va.z, vb.z), dz));
+    const __m128 ch = _mm_mul_ps(c, hh);
+    const __m128 denom =
+        _mm_or_ps(_mm_and_ps(active, _mm_mul_ps(_mm_add_ps(one, _mm_mul_ps(ch, w)), len2)),
+                  _mm_andnot_ps(active, one));
+    const __m128 q = _mm_and_ps(active, _mm_div_ps(_mm_mul_ps(_mm_sub_ps(zero, rel), ch), denom));
+    const __m128 sx = _mm_mul_ps(q, dx), sy = _mm_mul_ps(q, dy), sz = _mm_mul_ps(q, dz);
+    va.x = _mm_add_ps(va.x, _mm_mul_ps(xa.w, sx)), va.y = _mm_add_ps(va.y, _mm_mul_ps(xa.w, sy)),
+    va.z = _mm_add_ps(va.z, _mm_mul_ps(xa.w, sz));
+    vb.x = _mm_sub_ps(vb.x, _mm_mul_ps(xb.w, sx)), vb.y = _mm_sub_ps(vb.y, _mm_mul_ps(xb.w, sy)),
+    vb.z = _mm_sub_ps(vb.z, _mm_mul_ps(xb.w, sz));
+    scatter4(ua, va), scatter4(ub, vb);
+  }
+}
 #endif
 
 }  // namespace
@@ -172,6 +215,9 @@ void solve_distances(DistanceTable<double>& t, Particles<double>& p, std::ptrdif
 }
 void damp_distances(const DistanceTable<float>& t, Particles<float>& p, float h,
                     std::ptrdiff_t begin, std::ptrdiff_t end) {
+#if defined(__SSE2__)
+  if ((end - begin) % 4 == 0) return damp_sse(t, p, h, begin, end);
+#endif
   damp(t, p, h, begin, end);
 }
 void damp_distances(const DistanceTable<double>& t, Particles<double>& p, double h,
