@@ -55,10 +55,14 @@ void CacheSpool::write_record(const Record& r, const std::vector<std::int32_t>& 
     if (!file_)
       throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
   }
+  // fwrite of nothing may not be handed a null pointer (an empty vector's data()).
+  const auto put = [this](const void* p, std::size_t n) {
+    return n == 0 || std::fwrite(p, 4, n, file_) == n;
+  };
   bool ok = std::fwrite(&r, sizeof r, 1, file_) == 1;
-  ok = ok && std::fwrite(parents.data(), 4, parents.size(), file_) == parents.size();
-  ok = ok && std::fwrite(xyz, 4, xyz_floats, file_) == xyz_floats;
-  ok = ok && std::fwrite(collider.data(), 4, collider.size(), file_) == collider.size();
+  ok = ok && put(parents.data(), parents.size());
+  ok = ok && put(xyz, xyz_floats);
+  ok = ok && put(collider.data(), collider.size());
   if (!ok)
     throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
 }
@@ -90,8 +94,8 @@ bool CacheSpool::read_record(std::FILE* f, Record& r, std::vector<std::int32_t>&
     return false;
   parents.resize(std::size_t(r.parents));
   data.resize(3 * std::size_t(r.vertices) + std::size_t(r.collider_floats));
-  return std::fread(parents.data(), 4, parents.size(), f) == parents.size() &&
-         std::fread(data.data(), 4, data.size(), f) == data.size();
+  const auto get = [f](void* p, std::size_t n) { return n == 0 || std::fread(p, 4, n, f) == n; };
+  return get(parents.data(), parents.size()) && get(data.data(), data.size());
 }
 
 bool CacheSpool::resume(int last_frame) {
