@@ -61,22 +61,23 @@ add_custom_command(
   COMMENT "Embedding scenes/, materials/ and assets/")
 
 add_library(drape
-  src/io/scene.cpp
-  src/io/scene_colliders.cpp
-  src/io/scene_memory.cpp
-  src/io/scene_output.cpp
-  src/io/material_library.cpp
+  src/scene/scene.cpp
+  src/scene/scene_colliders.cpp
+  src/scene/scene_memory.cpp
+  src/scene/scene_output.cpp
+  src/scene/material_library.cpp
   src/io/toml_reader.cpp
   src/io/obj_reader.cpp
-  src/io/output.cpp
-  src/io/cache.cpp
-  src/io/cache_spool.cpp
-  src/io/cache_pc2.cpp
-  src/io/cache_mdd.cpp
-  src/io/cache_glb.cpp
-  src/io/cache_usda.cpp
-  src/io/png.cpp
-  src/io/run_record.cpp
+  src/io/assets.cpp
+  src/output/output.cpp
+  src/output/cache.cpp
+  src/output/cache_spool.cpp
+  src/output/cache_pc2.cpp
+  src/output/cache_mdd.cpp
+  src/output/cache_glb.cpp
+  src/output/cache_usda.cpp
+  src/output/png.cpp
+  src/output/run_record.cpp
   src/model/model.cpp
   src/model/grid.cpp
   src/model/hinges.cpp

@@ -54,7 +54,7 @@ test-fuzz: fuzz
 bench: build
 	$(BUILD)/drape bench --grid 70
 	$(BUILD)/drape bench --grid 256 --frames 5
-	$(BUILD)/drape_bench --benchmark_min_time=1
+	$(BUILD)/bench/drape_bench --benchmark_min_time=1
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.h')

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <drape/drape.h>
+#include <drape/lab.h>
 
 namespace py = pybind11;
 

@@ -62,6 +62,12 @@ endif()
 gtest_discover_tests(drape_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT
                      "${DRAPE_TEST_ENVIRONMENT}")
 
+# The layer rule (docs/architecture.md): every #include of include/, src/, apps/ and python/
+# runs down the floors; the script names any that does not.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layers.EveryIncludeRunsDownwards
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check-layers.py ${CMAKE_SOURCE_DIR})
+
 # Formatting is part of the suite: code that clang-format would change fails CI.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

@@ -1,4 +1,4 @@
-// The animation caches (src/io/cache*.cpp): each format written and read back by a reader of
+// The animation caches (src/output/cache*.cpp): each format written and read back by a reader of
 // its own here (PC2, MDD and USDA by hand, glTF by tinygltf), with a tear and a moving collider;
 // the run and export commands end to end.
 #include <drape/drape.h>

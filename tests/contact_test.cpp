@@ -4,6 +4,7 @@
 #include "helpers.h"
 
 #include "collision/collider.h"
+#include "io/assets.h"
 #include "io/obj_reader.h"
 
 #include <gtest/gtest.h>
@@ -172,7 +173,7 @@ double winding_number(const detail::TriangleMesh& mesh, const Vec3& p) {
 
 TEST(Table, NoParticleEverInsideTheTableMesh) {
   const detail::TriangleMesh table =
-      detail::parse_obj(read_asset("", "../assets/table.obj", "test"), "table.obj");
+      detail::parse_obj(detail::read_asset("", "../assets/table.obj", "test"), "table.obj");
   std::vector<Override> o;
   if (kSanitized) o = {{"cloth.grid", "[27, 21]"}, {"simulation.duration", "0.8"}};
   Simulation sim(load_scene("table", o));

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <drape/drape.h>
+#include <drape/lab.h>
 
 #include "solvers/solver.h"
 

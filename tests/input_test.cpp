@@ -4,6 +4,7 @@
 
 #include "collision/collider.h"
 #include "collision/mesh_check.h"
+#include "io/assets.h"
 #include "io/obj_reader.h"
 
 #include <gtest/gtest.h>
@@ -114,10 +115,11 @@ TEST(MeshCollider, RefusesAnInsideOutMeshSayingTheFacesAreWoundInward) {
   }
   EXPECT_NO_THROW((void)load_scene_text(scene + "\"out.obj\"\n", "s.toml", "s", dir));
   // The collider itself checks too, and the shipped meshes are wound outward.
-  const detail::TriangleMesh m = detail::parse_obj(read_asset(dir, "in.obj", "t"), "in.obj");
+  const detail::TriangleMesh m =
+      detail::parse_obj(detail::read_asset(dir, "in.obj", "t"), "in.obj");
   EXPECT_THROW(detail::MeshShape(m.positions, m.triangles, "in.obj"), Error);
   const detail::TriangleMesh table =
-      detail::parse_obj(read_asset(DRAPE_SOURCE_DIR, "assets/table.obj", "t"), "table.obj");
+      detail::parse_obj(detail::read_asset(DRAPE_SOURCE_DIR, "assets/table.obj", "t"), "table.obj");
   EXPECT_NO_THROW(detail::check_closed_mesh(table.positions, table.triangles, "table.obj"));
 }
 

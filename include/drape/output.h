@@ -1,8 +1,8 @@
 // Run outputs: one OBJ per frame and stats.csv; PNG pictures for the lab.
 #pragma once
 
+#include <drape/frame_data.h>
 #include <drape/model.h>
-#include <drape/simulation.h>
 #include <drape/state.h>
 
 #include <cstdint>

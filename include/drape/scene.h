@@ -40,9 +40,4 @@ inline constexpr const char* kDefaultScene = "drape";
 // compiled into the binary, in name order. `[cloth] material = "NAME"` starts from one.
 std::vector<MaterialSettings> material_library();
 
-// Reads an asset (mesh) named by a scene: a file under base_dir, or a built-in asset when
-// base_dir is empty. Throws Error(kInput) when missing.
-std::string read_asset(const std::string& base_dir, const std::string& relative_path,
-                       const std::string& who);
-
 }  // namespace drape

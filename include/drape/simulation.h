@@ -1,48 +1,17 @@
 // The simulation: settings -> model -> state, and the step that advances the state.
 #pragma once
 
+#include <drape/frame_data.h>
 #include <drape/kinematics.h>
 #include <drape/model.h>
 #include <drape/settings.h>
 #include <drape/state.h>
-#include <drape/tear_event.h>
 
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace drape {
-
-// What stats.csv records for one frame. Energies in joules.
-struct FrameStats {
-  int frame = 0;
-  double time = 0.0;        // s
-  double kinetic = 0.0;     // J, sum 1/2 m v^2 over free particles
-  double potential = 0.0;   // J, gravitational, -sum m g.x (zero at the origin)
-  double elastic = 0.0;     // J, 1/2 k (L - l)^2 over unbroken springs + bending hinges
-  double total = 0.0;       // J
-  double max_strain = 0.0;  // max (L - l)/l over unbroken structural springs
-  std::size_t broken_springs = 0;
-  std::size_t pieces = 1;                 // connected pieces of cloth
-  std::size_t collider_penetrations = 0;  // free particles inside a collider's surface
-  std::size_t self_intersections = 0;     // pairs of the cloth's triangles that intersect
-  long long solver_iterations = 0;  // implicit-euler: CG iterations in the frame; xpbd: sweeps
-  double solver_residual = 0.0;     // implicit-euler: relative CG residual of the last step
-  // implicit-euler: every step of the frame reached cg_tolerance (false: CG stopped at
-  // cg_max_iterations in at least one); true for the solvers that do not iterate to a tolerance.
-  bool solver_converged = true;
-  double step_ms = 0.0;  // wall time of the frame's steps
-};
-
-// The force (N) that each holder of the cloth exerts on it, averaged over the last frame
-// (Simulation::reactions; reactions.csv). names[k] labels force[k]: "pin<k>" for the scene's
-// [[pin]] tables, "motion<k>" for its [[motion]] tables, "<shape><k>" for its colliders,
-// "held" for particles held otherwise (the viewer's pins and grab, a torn pin's copies) and
-// "free" for the rest of the cloth (what the forces do not explain there: ~0 at rest).
-struct Reactions {
-  std::vector<std::string> names;
-  std::vector<Vec3> force;
-};
 
 // The substeps that keep a grid scene's explicit stability margin when its grid becomes
 // n x n: with stiffness per width, k stays and m shrinks with the spacing squared, so the

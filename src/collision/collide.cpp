@@ -1,8 +1,8 @@
 // The list of collider shapes, their rigid motion, and the contact pass every solver ends with.
 #include <drape/error.h>
-#include <drape/scene.h>
 
 #include "collision/collider.h"
+#include "io/assets.h"
 #include "io/obj_reader.h"
 
 #include <fmt/format.h>

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <string_view>
 
 namespace drape::detail {
@@ -18,5 +19,10 @@ const EmbeddedAsset* embedded_assets_end();
 
 // The asset at `path`, or nullptr.
 const EmbeddedAsset* find_embedded_asset(std::string_view path);
+
+// Reads an asset (mesh) named by a scene: a file under base_dir, or a built-in asset when
+// base_dir is empty. Throws Error(kInput), naming `who`, when it is missing.
+std::string read_asset(const std::string& base_dir, const std::string& relative_path,
+                       const std::string& who);
 
 }  // namespace drape::detail

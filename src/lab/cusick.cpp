@@ -10,7 +10,7 @@
 #include <drape/lab.h>
 #include <drape/simulation.h>
 
-#include "io/material_library.h"
+#include "scene/material_library.h"
 #include "lab/lab_scene.h"
 
 #include <fmt/format.h>

@@ -5,7 +5,7 @@
 #include <drape/lab.h>
 
 #include "io/assets.h"
-#include "io/scene_sections.h"
+#include "scene/scene_sections.h"
 #include "io/toml_reader.h"
 
 #include <fmt/format.h>

@@ -29,9 +29,9 @@
 // ("springs" keeps the report's skip-one springs, which have no linear rigidity.)
 #include <drape/error.h>
 #include <drape/model.h>
-#include <drape/scene.h>
 #include <drape/state.h>
 
+#include "io/assets.h"
 #include "io/obj_reader.h"
 #include "model/bake.h"
 #include "model/hinges.h"
@@ -72,7 +72,7 @@ void build_mesh(const Settings& s, Model& m) {
   const ClothSettings& c = s.cloth;
   const MaterialSettings& mat = s.material;
   const detail::TriangleMesh mesh =
-      detail::parse_obj(read_asset(s.base_dir, c.mesh, s.source), c.mesh);
+      detail::parse_obj(detail::read_asset(s.base_dir, c.mesh, s.source), c.mesh);
   const std::size_t n = mesh.positions.size();
   detail::resize_particles(m, n);
   for (std::size_t i = 0; i < n; ++i) {

@@ -33,7 +33,7 @@ int substeps_for_grid(const Settings& scene, int n) {
 
 int SimulationSettings::frame_count() const {
   // In double until clamped: duration x fps can pass int's range (the scene loader refuses
-  // more than kMaxFrames, io/scene_sections.h, naming the key).
+  // more than kMaxFrames, scene/scene_sections.h, naming the key).
   return int(
       std::clamp(std::round(duration * double(fps)), 1.0, double(std::numeric_limits<int>::max())));
 }

@@ -1,5 +1,4 @@
 #include <drape/error.h>
-#include <drape/simulation.h>
 
 #include "solvers/explicit_euler.h"
 #include "solvers/implicit_euler.h"

@@ -15,7 +15,7 @@
 
 #include <drape/model.h>
 #include <drape/state.h>
-#include <drape/tear_event.h>
+#include <drape/frame_data.h>
 
 #include <cstdint>
 #include <vector>

@@ -5,8 +5,9 @@
 
 #include "collision/mesh_check.h"
 #include "collision/sphere_fit.h"
+#include "io/assets.h"
 #include "io/obj_reader.h"
-#include "io/scene_sections.h"
+#include "scene/scene_sections.h"
 
 #include <fmt/format.h>
 

@@ -1,7 +1,7 @@
 // MDD point cache (LightWave's, read by Blender's Mesh Cache modifier, MOD_meshcache_mdd.cc):
 // big-endian int32 frame count and point count, float32 time (s) of each frame, then float32
 // x y z per point per frame.
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <bit>
 #include <cstring>

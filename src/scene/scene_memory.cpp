@@ -1,8 +1,8 @@
 // The memory a grid cloth's run will need, estimated at load against what the machine allows.
 #include <drape/error.h>
 
-#include "io/scene_sections.h"
 #include "io/toml_reader.h"
+#include "scene/scene_sections.h"
 
 #include <fmt/format.h>
 #include <sys/resource.h>

@@ -4,7 +4,7 @@
 // frame k's time: Blender's importer reads that as shape keys with keyed values, three.js,
 // Unity and Unreal as morph targets. The BIN chunk is streamed from the spool after the JSON,
 // whose accessors need the frame count and each target's bounds (a first pass).
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <drape/error.h>
 

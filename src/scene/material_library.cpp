@@ -2,7 +2,7 @@
 // scene override and a library entry mean the same thing. They are compiled into the binary
 // (cmake/embed_assets.cmake) and parsed when asked for; an entry that does not parse is a bug
 // in the shipped files, and a test loads every one.
-#include "io/material_library.h"
+#include "scene/material_library.h"
 
 #include <drape/error.h>
 #include <drape/scene.h>

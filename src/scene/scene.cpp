@@ -3,10 +3,10 @@
 #include <drape/scene.h>
 
 #include "io/assets.h"
-#include "io/material_library.h"
-#include "io/scene_sections.h"
 #include "io/toml_reader.h"
 #include "model/selectors.h"
+#include "scene/material_library.h"
+#include "scene/scene_sections.h"
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -116,7 +116,7 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
 
 }  // namespace
 
-// Also used for the material library's files (io/material_library.cpp).
+// Also used for the material library's files (scene/material_library.cpp).
 void read_material_fields(detail::TableReader& r, MaterialSettings& m) {
   r.read("description", m.description);
   r.read("source", m.source);
@@ -565,30 +565,6 @@ std::vector<BuiltinScene> builtin_scenes() {
     out.push_back({name, description});
   }
   return out;
-}
-
-std::string read_asset(const std::string& base_dir, const std::string& relative_path,
-                       const std::string& who) {
-  namespace fs = std::filesystem;
-  if (base_dir.empty() && !fs::path(relative_path).is_absolute()) {
-    const std::string normal = fs::path(relative_path).lexically_normal().generic_string();
-    if (const auto* asset = detail::find_embedded_asset(normal))
-      return std::string(reinterpret_cast<const char*>(asset->data), asset->size);
-    throw Error(ErrorKind::kInput,
-                fmt::format("{}: no built-in asset '{}' (built-in scenes can only use the meshes "
-                            "under scenes/ and assets/)",
-                            who, relative_path));
-  }
-  const fs::path p = fs::path(relative_path).is_absolute() ? fs::path(relative_path)
-                                                           : fs::path(base_dir) / relative_path;
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec))
-    throw Error(ErrorKind::kInput, fmt::format("mesh file '{}' not found", p.string()));
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in) throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", p.string()));
-  return text.str();
 }
 
 }  // namespace drape

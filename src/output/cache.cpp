@@ -4,7 +4,7 @@
 #include <drape/error.h>
 #include <drape/output.h>
 
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <fmt/format.h>
 #include <cerrno>

@@ -3,7 +3,7 @@
 // numbers at timeCodesPerSecond = the frame rate), and one per collider, static or sampled.
 // Written in passes over the spool: the header needs the last time code, and each attribute's
 // samples come together.
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <fmt/format.h>
 

@@ -2,7 +2,7 @@
 // MOD_meshcache_pc2.cc): a 32-byte little-endian header "POINTCACHE2\0", version 1, point
 // count, start frame, sample rate (frames per sample), sample count; then float32 x y z per
 // point per sample.
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <bit>
 #include <cstring>

@@ -1,7 +1,7 @@
 // The scene's [output] table: where a run writes, and in which formats.
 #include <drape/cache.h>
 
-#include "io/scene_sections.h"
+#include "scene/scene_sections.h"
 
 #include <fmt/format.h>
 #include <algorithm>

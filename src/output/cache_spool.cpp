@@ -1,4 +1,4 @@
-#include "io/cache_spool.h"
+#include "output/cache_spool.h"
 
 #include <drape/error.h>
 
