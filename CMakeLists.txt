@@ -108,6 +108,8 @@ add_library(drape
   src/collision/plane.cpp
   src/collision/sphere.cpp
   src/collision/sphere_fit.cpp
+  src/collision/shapes.cpp
+  src/collision/collider_meshes.cpp
   src/tearing/progressive.cpp
   src/tearing/split.cpp
   src/tearing/threshold.cpp

@@ -24,7 +24,7 @@ void BM_DrapeFrame(benchmark::State& st, const std::string& solver) {
   for (auto _ : st) sim.advance_frame();
   st.counters["particles"] = double(sim.model().particle_count);
   st.counters["particle_steps/s"] =
-      benchmark::Counter(double(sim.model().particle_count) * sim.settings().simulation.substeps,
+      benchmark::Counter(double(sim.model().particle_count) * sim.resolved().substeps,
                          benchmark::Counter::kIsIterationInvariantRate);
 }
 

@@ -39,6 +39,8 @@ PUBLIC = {
     "model.h": "core",
     "state.h": "core",
     "frame_data.h": "core",
+    "solvers.h": "solvers",
+    "collider_meshes.h": "collision",
     "simulation.h": "sim",
     "output.h": "output",
     "cache.h": "output",

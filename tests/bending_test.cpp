@@ -75,8 +75,8 @@ TEST(Bending, ElementForcesAreMinusTheEnergyGradient) {
     };
     State s = State::from_model(m);
     StepContext ctx;
-    ctx.gravity = Vec3::Zero();
-    ctx.threads = 1;
+    ctx.in.gravity = Vec3::Zero();
+    ctx.in.threads = 1;
     ctx.allocate(m);
     compute_forces(m, s, ctx);
     for (int v = 0; v < 4; ++v)

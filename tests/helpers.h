@@ -63,8 +63,8 @@ struct Integration {
         state(State::from_model(model)),
         solver(make_solver(solver_name, options)) {
     ctx.allocate(model);
-    ctx.dt = dt;
-    ctx.gravity = gravity;
+    ctx.in.dt = dt;
+    ctx.in.gravity = gravity;
     solver->prepare(model, kinematics, ctx);
   }
   void step() { solver->advance(model, state, ctx); }

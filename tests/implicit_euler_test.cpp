@@ -97,7 +97,7 @@ TEST(ImplicitEuler, LandsOnTheSphereAtOneStepAFrameWithoutStretching) {
   Simulation sim(load_scene(
       "peer",
       {{"cloth.grid", "[48, 48]"}, {"material.stretch", "40000"}, {"simulation.substeps", "1"}}));
-  ASSERT_EQ(sim.settings().simulation.substeps, 1);
+  ASSERT_EQ(sim.resolved().substeps, 1);
   double worst = 0.0, lowest = 1.0;
   for (int f = 0; f < 30; ++f) {
     sim.advance_frame();

@@ -91,7 +91,8 @@ TEST(Interaction, GravityChangedDuringARunActsFromTheNextStep) {
   const double frame = 1.0 / sim.settings().simulation.fps;
   for (int f = 0; f < 6; ++f) sim.advance_frame();
   sim.set_gravity(g2);
-  EXPECT_EQ(sim.settings().simulation.gravity, g2);
+  EXPECT_EQ(sim.resolved().gravity, g2);
+  EXPECT_EQ(sim.settings().simulation.gravity, g1);  // the settings stay as the scene was read
   for (int f = 0; f < 4; ++f) sim.advance_frame();
   const State& s = sim.state();
   Vec3 momentum = Vec3::Zero();
@@ -102,7 +103,7 @@ TEST(Interaction, GravityChangedDuringARunActsFromTheNextStep) {
   }
   EXPECT_LT((momentum / mass - (6.0 * frame * g1 + 4.0 * frame * g2)).norm(), 1e-9);
   EXPECT_THROW(sim.set_gravity(Vec3(0.0, std::nan(""), 0.0)), Error);
-  EXPECT_EQ(sim.settings().simulation.gravity, g2);
+  EXPECT_EQ(sim.resolved().gravity, g2);
 }
 
 // A pin added at run time is a pin as the scene writes it: the model is re-baked for it (the

@@ -126,7 +126,7 @@ TEST(Contact, DrapeSceneNeverEndsAStepInsideACollider) {
     const int frames = sim.settings().simulation.frame_count();
     std::size_t worst = 0, touching = 0;
     for (int f = 0; f < frames; ++f) {
-      for (int i = 0; i < sim.settings().simulation.substeps; ++i) {
+      for (int i = 0; i < sim.resolved().substeps; ++i) {
         sim.step();
         worst = std::max(worst, sim.count_penetrations());
       }

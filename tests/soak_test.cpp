@@ -70,7 +70,7 @@ TEST(Soak, LongTearingRunKeepsMemoryFlatAndStaysFinite) {
   const int steps = 20000;
   const int warm_up = 5000;
   Simulation sim(load_scene_text(kSoakScene, "soak.toml", "soak", ""));
-  const int substeps = sim.settings().simulation.substeps;
+  const int substeps = sim.resolved().substeps;
   double rss_warm = 0.0;
   std::size_t tears_warm = 0;
   for (int step = 0; step < steps; step += substeps) {

@@ -13,8 +13,8 @@ namespace {
 int chosen(const std::string& scene, const std::string& solver) {
   return Simulation(
              load_scene(scene, {{"simulation.solver", solver}, {"simulation.substeps", "auto"}}))
-      .settings()
-      .simulation.substeps;
+      .resolved()
+      .substeps;
 }
 
 TEST(StepChoice, EachSolverPicksAStepForItsKind) {
@@ -28,16 +28,16 @@ TEST(StepChoice, EachSolverPicksAStepForItsKind) {
   EXPECT_EQ(chosen("drape", "implicit-euler"), 2);
   EXPECT_EQ(chosen("drape", "xpbd"), 69);  // one sweep per edge across the sheet
   // An integer is kept as written.
-  EXPECT_EQ(Simulation(load_scene("drape", {{"simulation.substeps", "7"}}))
-                .settings()
-                .simulation.substeps,
-            7);
+  EXPECT_EQ(Simulation(load_scene("drape", {{"simulation.substeps", "7"}})).resolved().substeps, 7);
 }
 
 TEST(StepChoice, AutoIsTheDefaultAndIsRefusedMisspelt) {
   const Settings s = load_scene_text("[cloth]\ngrid = [5, 5]\n", "<test>", "test", "");
   EXPECT_TRUE(s.simulation.auto_substeps());
-  EXPECT_GT(Simulation(s).settings().simulation.substeps, 0);
+  const Simulation sim(s);
+  EXPECT_GT(sim.resolved().substeps, 0);
+  EXPECT_DOUBLE_EQ(sim.dt(), 1.0 / (sim.settings().simulation.fps * sim.resolved().substeps));
+  EXPECT_TRUE(sim.settings().simulation.auto_substeps());  // as read: the choice is beside it
   try {
     (void)load_scene_text("[simulation]\nsubsteps = \"automatic\"\n", "<test>", "test", "");
     FAIL();

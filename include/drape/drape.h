@@ -6,6 +6,7 @@
 #include <drape/error.h>
 #include <drape/scene.h>
 #include <drape/settings.h>
+#include <drape/solvers.h>
 
 // The model (topology and rest state) and the state (positions, velocities).
 #include <drape/kinematics.h>

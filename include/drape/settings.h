@@ -44,10 +44,6 @@ struct SimulationSettings {
   int frame_count() const;  // frames in `duration` (rounded to nearest)
 };
 
-// The names `simulation.solver` accepts, in the order `drape info` lists them (the list of
-// solvers is solvers/registry.cpp).
-std::vector<std::string> solver_names();
-
 // How bending is modelled: a dihedral hinge per interior edge with a true rigidity (N*m), or the
 // report's springs that skip one particle (no linear rigidity; kept for comparison).
 enum class BendingModel { kDihedral, kSprings };

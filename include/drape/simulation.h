@@ -18,6 +18,16 @@ namespace drape {
 // stable dt ~ sqrt(m / k) shrinks like the spacing. (The scene's substeps for a mesh cloth.)
 int substeps_for_grid(const Settings& scene, int n);
 
+// What a run resolved from its settings, kept beside them: the choices the scene left to drape
+// and what may change during the run. Simulation::settings() stays as the scene was read.
+struct ResolvedSettings {
+  int substeps = 1;               // steps per frame: the scene's, or the solver's choice for "auto"
+  double dt = 0.0;                // s, the time step, 1 / (fps * substeps)
+  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2: the scene's, until set_gravity
+  int threads = 1;                // the most threads a step may use (simulation.threads or all)
+  std::vector<CutSettings> cuts;  // the scene's [[cut]]s, in time order
+};
+
 class Solver;
 struct StepContext;
 namespace detail {
@@ -26,6 +36,7 @@ class ProgressiveTearing;
 class ColliderSet;
 class SelfCollision;
 class BinaryReader;
+class ThreadChoice;
 }  // namespace detail
 
 class Simulation {
@@ -98,13 +109,14 @@ class Simulation {
   // Particles inside any collider's surface (negative signed distance), kinematic ones excluded.
   std::size_t count_penetrations() const;
 
-  const Settings& settings() const { return settings_; }
+  const Settings& settings() const { return settings_; }  // as the scene was read
+  const ResolvedSettings& resolved() const { return resolved_; }
   const Model& model() const { return model_; }
   const Kinematics& kinematics() const { return kinematics_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
   int frame() const { return frame_; }
-  double dt() const;  // s, the run's time step (1 / (fps * substeps))
+  double dt() const { return resolved_.dt; }  // s, the run's time step
 
  private:
   // The stages of a step, in order (step() is their table of contents).
@@ -142,9 +154,11 @@ class Simulation {
   Settings settings_;
   Kinematics kinematics_;  // pins, motions and the grab: run-time, filled by build_model
   Model model_;
+  ResolvedSettings resolved_;
   State state_;
   std::unique_ptr<Solver> solver_;
   std::unique_ptr<StepContext> context_;
+  std::unique_ptr<detail::ThreadChoice> thread_choice_;  // picks each step's thread count
   std::unique_ptr<detail::ColliderSet> colliders_;
   std::unique_ptr<detail::SelfCollision> self_;         // cloth against itself ([collision] self)
   std::vector<double> start_x_, start_y_, start_z_;     // positions at the start of the step
@@ -156,7 +170,7 @@ class Simulation {
   std::unique_ptr<detail::Splitter> splitter_;  // mesh cutting (progressive tearing, cuts)
   std::unique_ptr<detail::ProgressiveTearing> progressive_;
   std::vector<TearEvent> tears_;
-  std::size_t next_cut_ = 0;  // scripted cuts done (settings_.cuts sorted by time)
+  std::size_t next_cut_ = 0;  // scripted cuts done (of resolved_.cuts)
   std::vector<std::int32_t> tear_slots_;
   std::vector<double> tear_loads_;
   double energy_limit_ = 0.0;  // J: kinetic energy above this is a blow-up

@@ -1,94 +1,22 @@
-// The list of collider shapes, their rigid motion, and the contact pass every solver ends with.
+// The colliders' rigid motion, and the contact pass every solver ends with.
 #include <drape/error.h>
 
 #include "collision/collider.h"
-#include "io/assets.h"
-#include "io/obj_reader.h"
 
 #include <fmt/format.h>
 #include <algorithm>
 
 namespace drape::detail {
 
-Eigen::Matrix3d rotation_xyz(const Vec3& degrees) {
-  const Vec3 r = degrees * (M_PI / 180.0);
-  return (Eigen::AngleAxisd(r.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(r.y(), Vec3::UnitY()) *
-          Eigen::AngleAxisd(r.x(), Vec3::UnitX()))
-      .toRotationMatrix();
-}
-
 Collider::Collider(const ColliderSettings& settings, const std::string& base_dir,
                    const std::string& source)
-    : settings_(settings) {
-  const ColliderSettings& c = settings_;
-  switch (c.type) {  // where the shape's frame sits in the scene
-    case ColliderType::kPlane:
-      base_.t = c.point;
-      pivot_ = c.point;
-      break;
-    case ColliderType::kSphere:
-      base_.t = c.center;
-      pivot_ = c.center;
-      break;
-    case ColliderType::kCapsule:
-      pivot_ = 0.5 * (c.from + c.to);
-      break;
-    case ColliderType::kBox:
-    case ColliderType::kMesh:
-      base_ = {rotation_xyz(c.rotation), c.center};
-      pivot_ = c.center;
-      break;
-  }
-  if (c.motion.pivot) pivot_ = *c.motion.pivot;
-  for (const ColliderKeyframe& k : c.motion.keyframes)
+    : settings_(settings), shape_(shape_entry(settings.type).make(settings, {base_dir, source})) {
+  base_ = shape_->placement();
+  pivot_ = settings_.motion.pivot ? *settings_.motion.pivot : shape_->pivot();
+  for (const ColliderKeyframe& k : settings_.motion.keyframes)
     key_rotation_.emplace_back(rotation_xyz(k.rotation));
-  if (c.type == ColliderType::kMesh) {
-    const TriangleMesh m = parse_obj(read_asset(base_dir, c.mesh, source), c.mesh);
-    std::vector<Vec3> v = m.positions;
-    for (Vec3& p : v) p *= c.scale;
-    mesh_ = std::make_shared<MeshShape>(std::move(v), m.triangles, c.mesh);
-  }
-  switch (c.type) {  // the bounding sphere, in the shape's frame
-    case ColliderType::kPlane:
-      break;  // unbounded
-    case ColliderType::kSphere:
-      bound_radius_ = c.radius;
-      break;
-    case ColliderType::kCapsule:
-      bound_centre_ = 0.5 * (c.from + c.to);
-      bound_radius_ = 0.5 * (c.to - c.from).norm() + c.radius;
-      break;
-    case ColliderType::kBox:
-      bound_radius_ = 0.5 * c.size.norm();
-      break;
-    case ColliderType::kMesh: {
-      Eigen::AlignedBox3d box;
-      for (const Vec3& p : mesh_->vertices()) box.extend(p);
-      bound_centre_ = box.center();
-      bound_radius_ = 0.0;
-      for (const Vec3& p : mesh_->vertices())
-        bound_radius_ = std::max(bound_radius_, (p - bound_centre_).norm());
-      break;
-    }
-  }
-}
-
-// The list of shapes.
-SurfaceQuery Collider::local(const Vec3& p) const {
-  const ColliderSettings& c = settings_;
-  switch (c.type) {
-    case ColliderType::kPlane:
-      return plane_distance(c.normal, p);
-    case ColliderType::kSphere:
-      return sphere_distance(c.radius, p);
-    case ColliderType::kCapsule:
-      return capsule_distance(c.from, c.to, c.radius, p);
-    case ColliderType::kBox:
-      return box_distance(0.5 * c.size, p);
-    case ColliderType::kMesh:
-      return mesh_->distance(p);
-  }
-  return {1e300, Vec3::UnitY()};
+  bound_centre_ = shape_->bound_centre();
+  bound_radius_ = shape_->bound_radius();
 }
 
 Pose Collider::pose_at(double t) const {

@@ -1,11 +1,12 @@
-// Colliders: each shape is a file with one signed-distance query in its own frame
-// (plane.cpp, sphere.cpp, capsule.cpp, box.cpp, mesh.cpp); collide.cpp holds the list of shapes,
-// the rigid motion of each collider over time, the swept (continuous) test and the contact
-// response they all share. Adding a shape adds one file and one case to the list.
+// Colliders: each shape is a file (plane.cpp, sphere.cpp, capsule.cpp, box.cpp, mesh.cpp) and a
+// line in the table of shapes (shape.h, shapes.cpp); collide.cpp holds the rigid motion of each
+// collider over time, the swept (continuous) test and the contact response they all share.
 #pragma once
 
 #include <drape/settings.h>
 #include <drape/state.h>
+
+#include "collision/shape.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -19,25 +20,6 @@
 namespace drape::detail {
 
 inline constexpr std::size_t kCollideGrain = 2048;  // fewer particles: one thread
-
-// Signed distance from a point to a shape's surface (< 0 inside) and the outward unit normal at
-// the closest surface point, in the shape's own frame.
-struct SurfaceQuery {
-  double distance;
-  Vec3 normal;
-};
-
-// A rigid transform x -> R x + t.
-struct Pose {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Vec3 t = Vec3::Zero();
-  Vec3 apply(const Vec3& p) const { return R * p + t; }
-  Vec3 inverse(const Vec3& p) const { return R.transpose() * (p - t); }
-  Pose then(const Pose& outer) const { return {outer.R * R, outer.R * t + outer.t}; }
-};
-
-// Rotation of `degrees` about x, then y, then z.
-Eigen::Matrix3d rotation_xyz(const Vec3& degrees);
 
 // The shapes' queries; p in the shape's frame.
 SurfaceQuery plane_distance(const Vec3& normal, const Vec3& p);  // plane through the origin
@@ -98,22 +80,23 @@ class Collider {
   Collider(const ColliderSettings& settings, const std::string& base_dir,
            const std::string& source);
   const ColliderSettings& settings() const { return settings_; }
+  const Shape& shape() const { return *shape_; }
   // Signed distance to the shape's surface in its own frame.
-  SurfaceQuery local(const Vec3& p) const;
+  SurfaceQuery local(const Vec3& p) const { return shape_->distance(p); }
   // Where the shape is at time t: shape frame -> world.
   Pose pose_at(double t) const;
   bool moves() const { return settings_.motion.moves(); }
-  bool cached() const { return mesh_ != nullptr; }       // queries costly enough to cache clearance
-  const MeshShape* mesh() const { return mesh_.get(); }  // the mesh shape, or null
+  bool cached() const { return mesh() != nullptr; }  // queries costly enough to cache clearance
+  const MeshShape* mesh() const { return shape_->mesh(); }  // the mesh shape, or null
   // A sphere in the shape's frame that holds the whole shape (radius inf for a plane).
   const Vec3& bound_centre() const { return bound_centre_; }
   double bound_radius() const { return bound_radius_; }
 
  private:
   ColliderSettings settings_;
+  std::shared_ptr<const Shape> shape_;
   Pose base_;  // shape frame -> the scene's placement at t = 0
   Vec3 pivot_;
-  std::shared_ptr<const MeshShape> mesh_;
   std::vector<Eigen::Quaterniond> key_rotation_;
   Vec3 bound_centre_ = Vec3::Zero();
   double bound_radius_ = std::numeric_limits<double>::infinity();

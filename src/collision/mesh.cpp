@@ -11,6 +11,8 @@
 
 #include "collision/collider.h"
 #include "collision/mesh_check.h"
+#include "io/assets.h"
+#include "io/obj_reader.h"
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -195,6 +197,57 @@ SurfaceQuery MeshShape::distance(const Vec3& p) const {
   const double sign = r.dot(pseudo) < 0.0 ? -1.0 : 1.0;
   if (d < 1e-12) return {0.0, pseudo.normalized()};
   return {sign * d, sign * r / d};
+}
+
+namespace {
+
+// A mesh file from the scene, scaled, at the scene's `center`, turned by its `rotation`.
+class MeshCollider final : public Shape {
+ public:
+  MeshCollider(const ColliderSettings& c, const ShapeSource& from)
+      : pose_{rotation_xyz(c.rotation), c.center} {
+    const TriangleMesh m = parse_obj(read_asset(from.base_dir, c.mesh, from.source), c.mesh);
+    std::vector<Vec3> v = m.positions;
+    for (Vec3& p : v) p *= c.scale;
+    mesh_ = std::make_unique<MeshShape>(std::move(v), m.triangles, c.mesh);
+    Eigen::AlignedBox3d box;
+    for (const Vec3& p : mesh_->vertices()) box.extend(p);
+    bound_centre_ = box.center();
+    for (const Vec3& p : mesh_->vertices())
+      bound_radius_ = std::max(bound_radius_, (p - bound_centre_).norm());
+  }
+  SurfaceQuery distance(const Vec3& p) const override { return mesh_->distance(p); }
+  Pose placement() const override { return pose_; }
+  Vec3 pivot() const override { return pose_.t; }
+  Vec3 bound_centre() const override { return bound_centre_; }
+  double bound_radius() const override { return bound_radius_; }
+  const MeshShape* mesh() const override { return mesh_.get(); }
+  // One normal per face: collider meshes have sharp edges.
+  void tessellate(SurfaceMesh& m) const override {
+    const std::vector<Vec3>& v = mesh_->vertices();
+    const std::vector<std::int32_t>& t = mesh_->triangles();
+    for (std::size_t k = 0; k + 2 < t.size(); k += 3) {
+      const Vec3 &a = v[std::size_t(t[k])], &b = v[std::size_t(t[k + 1])],
+                 &c = v[std::size_t(t[k + 2])];
+      Vec3 n = (b - a).cross(c - a);
+      n = n.norm() > 0.0 ? n.normalized() : Vec3::UnitY();
+      const auto first = std::int32_t(m.positions.size() / 3);
+      for (const Vec3* p : {&a, &b, &c}) push_vertex(m, *p, n);
+      m.triangles.insert(m.triangles.end(), {first, first + 1, first + 2});
+    }
+  }
+
+ private:
+  Pose pose_;
+  std::unique_ptr<MeshShape> mesh_;
+  Vec3 bound_centre_ = Vec3::Zero();
+  double bound_radius_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<Shape> make_mesh(const ColliderSettings& c, const ShapeSource& from) {
+  return std::make_unique<MeshCollider>(c, from);
 }
 
 }  // namespace drape::detail

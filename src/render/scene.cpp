@@ -1,9 +1,8 @@
 // What a picture shows: the cloth, the colliders tessellated at the picture's time, and the
 // camera that frames them. No OpenGL here.
+#include <drape/collider_meshes.h>
 #include <drape/output.h>
 #include <drape/render.h>
-
-#include "collision/collider.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,107 +16,6 @@ void push(std::vector<float>& v, const Vec3& p) {
   v.push_back(float(p.x()));
   v.push_back(float(p.y()));
   v.push_back(float(p.z()));
-}
-
-// Two unit vectors orthogonal to n and to each other.
-void basis(const Vec3& n, Vec3& u, Vec3& v) {
-  u = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
-  v = n.cross(u);
-}
-
-// A sphere of radius r about c (latitude-longitude tessellation).
-void add_sphere(RenderMesh& m, const Vec3& c, double r, int slices, int stacks) {
-  const auto first = std::int32_t(m.positions.size() / 3);
-  for (int j = 0; j <= stacks; ++j) {
-    const double theta = std::numbers::pi * j / stacks;
-    for (int i = 0; i <= slices; ++i) {
-      const double phi = 2.0 * std::numbers::pi * i / slices;
-      const Vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta),
-                   std::sin(theta) * std::sin(phi));
-      push(m.positions, c + r * n);
-      push(m.normals, n);
-    }
-  }
-  for (int j = 0; j < stacks; ++j)
-    for (int i = 0; i < slices; ++i) {
-      const std::int32_t a = first + j * (slices + 1) + i, b = a + slices + 1;
-      m.triangles.insert(m.triangles.end(), {a, a + 1, b, a + 1, b + 1, b});
-    }
-}
-
-// The cylinder part of a capsule from a to b (the caps are spheres).
-void add_cylinder(RenderMesh& m, const Vec3& a, const Vec3& b, double r, int slices) {
-  const Vec3 axis = b - a;
-  if (axis.norm() == 0.0) return;
-  Vec3 u, v;
-  basis(axis.normalized(), u, v);
-  const auto first = std::int32_t(m.positions.size() / 3);
-  for (int i = 0; i <= slices; ++i) {
-    const double phi = 2.0 * std::numbers::pi * i / slices;
-    const Vec3 n = std::cos(phi) * u + std::sin(phi) * v;
-    for (const Vec3& end : {a, b}) {
-      push(m.positions, end + r * n);
-      push(m.normals, n);
-    }
-  }
-  for (int i = 0; i < slices; ++i) {
-    const std::int32_t k = first + 2 * i;
-    m.triangles.insert(m.triangles.end(), {k, k + 2, k + 1, k + 1, k + 2, k + 3});
-  }
-}
-
-// A box of half extents h about the origin, one flat-shaded quad per face.
-void add_box(RenderMesh& m, const Vec3& h) {
-  for (int axis = 0; axis < 3; ++axis)
-    for (int sign : {-1, 1}) {
-      Vec3 n = Vec3::Zero();
-      n[axis] = sign;
-      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-      const auto first = std::int32_t(m.positions.size() / 3);
-      for (int k = 0; k < 4; ++k) {
-        Vec3 p = Vec3::Zero();
-        p[axis] = sign * h[axis];
-        p[a1] = ((k == 1 || k == 2) ? 1 : -1) * h[a1];
-        p[a2] = (k >= 2 ? 1 : -1) * h[a2];
-        push(m.positions, p);
-        push(m.normals, n);
-      }
-      // Counter-clockwise seen from outside.
-      if (sign > 0)
-        m.triangles.insert(m.triangles.end(),
-                           {first, first + 1, first + 2, first, first + 2, first + 3});
-      else
-        m.triangles.insert(m.triangles.end(),
-                           {first, first + 2, first + 1, first, first + 3, first + 2});
-    }
-}
-
-// A triangle mesh with one normal per face (collider meshes have sharp edges).
-void add_flat_mesh(RenderMesh& m, const std::vector<Vec3>& v, const std::vector<std::int32_t>& t) {
-  for (std::size_t k = 0; k + 2 < t.size(); k += 3) {
-    const Vec3 &a = v[std::size_t(t[k])], &b = v[std::size_t(t[k + 1])],
-               &c = v[std::size_t(t[k + 2])];
-    Vec3 n = (b - a).cross(c - a);
-    n = n.norm() > 0.0 ? n.normalized() : Vec3::UnitY();
-    const auto first = std::int32_t(m.positions.size() / 3);
-    for (const Vec3* p : {&a, &b, &c}) {
-      push(m.positions, *p);
-      push(m.normals, n);
-    }
-    m.triangles.insert(m.triangles.end(), {first, first + 1, first + 2});
-  }
-}
-
-// Moves a mesh built in a collider's own frame to the world.
-void transform(RenderMesh& m, const detail::Pose& pose) {
-  for (std::size_t i = 0; i + 2 < m.positions.size(); i += 3) {
-    const Vec3 p = pose.apply(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
-    const Vec3 n = pose.R * Vec3(m.normals[i], m.normals[i + 1], m.normals[i + 2]);
-    for (int k = 0; k < 3; ++k) {
-      m.positions[i + std::size_t(k)] = float(p[k]);
-      m.normals[i + std::size_t(k)] = float(n[k]);
-    }
-  }
 }
 
 // Blue (no strain) through green and yellow to red (at scale and beyond).
@@ -154,34 +52,11 @@ void compute_normals(RenderMesh& m) {
 }
 
 struct ColliderGeometry::Impl {
-  detail::ColliderSet set;
-  std::vector<RenderMesh> local;  // each collider's mesh in its own frame (empty for a plane)
+  ColliderMeshes meshes;
+  mutable std::vector<ColliderMesh> solids;  // the last pose's, reused
+  mutable std::vector<ColliderPlane> planes;
 
-  explicit Impl(const Settings& s) : set(s.colliders, s.base_dir, s.source) {
-    for (std::size_t i = 0; i < set.size(); ++i) {
-      const detail::Collider& collider = set[i];
-      const ColliderSettings& c = collider.settings();
-      RenderMesh& m = local.emplace_back();
-      switch (c.type) {
-        case ColliderType::kPlane:
-          break;
-        case ColliderType::kSphere:
-          add_sphere(m, Vec3::Zero(), c.radius, 64, 32);
-          break;
-        case ColliderType::kCapsule:
-          add_sphere(m, c.from, c.radius, 48, 24);
-          add_sphere(m, c.to, c.radius, 48, 24);
-          add_cylinder(m, c.from, c.to, c.radius, 48);
-          break;
-        case ColliderType::kBox:
-          add_box(m, 0.5 * c.size);
-          break;
-        case ColliderType::kMesh:
-          add_flat_mesh(m, collider.mesh()->vertices(), collider.mesh()->triangles());
-          break;
-      }
-    }
-  }
+  explicit Impl(const Settings& s) : meshes(s) {}
 };
 
 ColliderGeometry::ColliderGeometry(const Settings& settings)
@@ -189,16 +64,13 @@ ColliderGeometry::ColliderGeometry(const Settings& settings)
 ColliderGeometry::~ColliderGeometry() = default;
 
 void ColliderGeometry::add_to(RenderScene& scene, double t) const {
-  for (std::size_t i = 0; i < impl_->set.size(); ++i) {
-    const detail::Collider& collider = impl_->set[i];
-    const detail::Pose pose = collider.pose_at(t);
-    if (collider.settings().type == ColliderType::kPlane) {
-      scene.planes.push_back({pose.t, (pose.R * collider.settings().normal).normalized()});
-      continue;
-    }
-    RenderMesh m = impl_->local[i];
-    transform(m, pose);
-    scene.solids.push_back(std::move(m));
+  impl_->meshes.pose(t, impl_->solids, impl_->planes);
+  for (const ColliderPlane& p : impl_->planes) scene.planes.push_back({p.point, p.normal});
+  for (ColliderMesh& m : impl_->solids) {
+    RenderMesh& r = scene.solids.emplace_back();
+    r.positions = std::move(m.positions);
+    r.normals = std::move(m.normals);
+    r.triangles = std::move(m.triangles);
   }
   update_bounds(scene);
 }

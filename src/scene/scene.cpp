@@ -1,6 +1,7 @@
 // Scene files: TOML text -> Settings, validated once. Every key is documented in docs/scenes.md.
 #include <drape/error.h>
 #include <drape/scene.h>
+#include <drape/solvers.h>
 
 #include "io/assets.h"
 #include "io/toml_reader.h"
@@ -22,6 +23,18 @@ namespace drape {
 
 using detail::Range;
 using detail::TableReader;
+
+namespace {
+
+// The solvers that take constraints (infinite stiffness, tethers), for messages: "xpbd".
+std::string constraint_solvers() {
+  std::string names;
+  for (const SolverTraits& t : solvers())
+    if (t.constraints) names += (names.empty() ? "" : "\" or \"") + std::string(t.name);
+  return names;
+}
+
+}  // namespace
 
 namespace detail {
 
@@ -107,10 +120,10 @@ void read_simulation(const toml::table& t, const std::string& source, Simulation
   r.read("tethers", s.tethers);
   r.read("precision", s.precision, {"float", "double"});
   r.read("pd_iterations", s.pd_iterations, Range::closed(1, 10000));
-  if (s.tethers && s.solver != "xpbd")
+  if (const SolverTraits* solver = find_solver(s.solver); s.tethers && !solver->constraints)
     r.fail("tethers",
-           fmt::format("tethers are constraints of simulation.solver = \"xpbd\", not of {}",
-                       s.solver));
+           fmt::format("tethers are constraints of simulation.solver = \"{}\", not of {}",
+                       constraint_solvers(), s.solver));
   r.finish();
 }
 
@@ -264,7 +277,8 @@ MotionSettings read_motion(const toml::table& t, const std::string& section, con
 
 void check_inextensible(const toml::table& root, const Settings& s) {
   const MaterialSettings& m = s.material;
-  if (s.simulation.solver == "xpbd") return;
+  const SolverTraits* solver = find_solver(s.simulation.solver);
+  if (solver == nullptr || solver->constraints) return;  // an unknown one is refused already
   for (const auto& [key, value] : {std::pair{"stretch_warp", m.stretch_warp},
                                    {"stretch_weft", m.stretch_weft},
                                    {"shear", m.shear},
@@ -273,9 +287,9 @@ void check_inextensible(const toml::table& root, const Settings& s) {
     TableReader r(section_table(root, "material", s.source), "material", s.source);
     const std::string written =
         std::string_view(key).starts_with("stretch") && !r.has(key) ? "stretch" : key;
-    r.fail(written, fmt::format("inf (inextensible) needs simulation.solver = \"xpbd\"; {} needs "
+    r.fail(written, fmt::format("inf (inextensible) needs simulation.solver = \"{}\"; {} needs "
                                 "a finite stiffness",
-                                s.simulation.solver));
+                                constraint_solvers(), s.simulation.solver));
   }
 }
 

@@ -1,5 +1,6 @@
 // The memory a grid cloth's run will need, estimated at load against what the machine allows.
 #include <drape/error.h>
+#include <drape/solvers.h>
 
 #include "io/toml_reader.h"
 #include "scene/scene_sections.h"
@@ -40,13 +41,11 @@ double memory_limit() {
 }
 
 // What a grid cloth's run will hold, estimated up front so that a grid too large for the
-// machine is refused at its key, not ended by std::bad_alloc a minute in. Bytes per particle
-// (its springs, hinges and triangles included), measured as the growth of a one-frame run's
-// peak resident set from a 128^2 to a 384^2 and a 640^2 grid: model, state, step buffers, the
-// solver's own, the OBJ frame's text; self-collision adds its candidate structures. A 4096^2
-// grid is about 25 GB.
-constexpr double kExplicitBytes = 1500.0, kImplicitBytes = 2100.0, kXpbdBytes = 1800.0,
-                 kSelfCollisionBytes = 450.0;
+// machine is refused at its key, not ended by std::bad_alloc a minute in: the solver's bytes
+// per particle (SolverTraits::bytes_per_particle, measured as the growth of a one-frame run's
+// peak resident set between grids), plus self-collision's candidate structures, measured the
+// same way. A 4096^2 grid is about 25 GB with the explicit solvers.
+constexpr double kSelfCollisionBytes = 450.0;
 
 std::string bytes_text(double bytes) {
   return bytes >= 1e9 ? fmt::format("{:.1f} GB", bytes / 1e9)
@@ -59,9 +58,9 @@ void check_grid_memory(const toml::table& root, const Settings& s) {
   if (!s.cloth.is_grid()) return;
   const double particles = double(s.cloth.nu) * double(s.cloth.nv);
   const std::string& solver = s.simulation.solver;
-  double per_particle = solver == "implicit-euler" ? kImplicitBytes
-                        : solver == "xpbd"         ? kXpbdBytes
-                                                   : kExplicitBytes;
+  const SolverTraits* traits = find_solver(solver);
+  if (traits == nullptr) return;  // refused at simulation.solver
+  double per_particle = traits->bytes_per_particle;
   if (s.collision.self) per_particle += kSelfCollisionBytes;
   const double estimate = particles * per_particle, limit = memory_limit();
   if (estimate <= limit) return;

@@ -206,7 +206,7 @@ void Simulation::read_checkpoint(const std::string& path, const std::string& ide
   replay_cuts(in);
   in.get(frame_), in.get(steps_);
   next_cut_ = std::size_t(in.get<std::uint64_t>());
-  if (next_cut_ > settings_.cuts.size()) fail("it has done more cuts than the scene has");
+  if (next_cut_ > resolved_.cuts.size()) fail("it has done more cuts than the scene has");
   get_state(in, state_, model_.particle_count, model_.springs.size());
   get_kinematics(in, kinematics_, model_.particle_count);
   in.get(driven_, model_.particle_count, "the driven particles");

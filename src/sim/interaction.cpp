@@ -43,8 +43,8 @@ void Simulation::release() {
 void Simulation::set_gravity(const Vec3& gravity) {
   if (!gravity.allFinite())
     throw Error(ErrorKind::kInput, "set_gravity: the gravity must be finite");
-  settings_.simulation.gravity = gravity;
-  context_->gravity = gravity;
+  resolved_.gravity = gravity;
+  context_->in.gravity = gravity;
 }
 
 bool Simulation::is_pinned(std::int32_t particle) const {

@@ -11,33 +11,13 @@
 
 namespace drape {
 
-namespace {
-
-const char* shape_name(ColliderType t) {
-  switch (t) {
-    case ColliderType::kPlane:
-      return "plane";
-    case ColliderType::kSphere:
-      return "sphere";
-    case ColliderType::kCapsule:
-      return "capsule";
-    case ColliderType::kBox:
-      return "box";
-    case ColliderType::kMesh:
-      return "mesh";
-  }
-  return "collider";
-}
-
-}  // namespace
-
 std::vector<std::string> Simulation::reaction_names() const {
   std::vector<std::string> names;
   for (std::size_t k = 0; k < settings_.pins.size(); ++k) names.push_back(fmt::format("pin{}", k));
   for (std::size_t k = 0; k < settings_.motions.size(); ++k)
     names.push_back(fmt::format("motion{}", k));
   for (std::size_t c = 0; c < settings_.colliders.size(); ++c)
-    names.push_back(fmt::format("{}{}", shape_name(settings_.colliders[c].type), c));
+    names.push_back(fmt::format("{}{}", detail::shape_entry(settings_.colliders[c].type).name, c));
   names.push_back("held");
   names.push_back("free");
   return names;

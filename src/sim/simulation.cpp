@@ -9,6 +9,7 @@
 #include "collision/collider.h"
 #include "collision/self.h"
 #include "sim/checks.h"
+#include "sim/thread_choice.h"
 #include "solvers/solver.h"
 #include "solvers/step_choice.h"
 #include "tearing/progressive.h"
@@ -40,38 +41,45 @@ int SimulationSettings::frame_count() const {
 
 namespace {
 
-// The settings with `substeps = "auto"` replaced by the solver's choice for the model.
-Settings resolve_substeps(Settings s) {
-  if (!s.simulation.auto_substeps()) return s;
-  Kinematics scratch;
-  s.simulation.substeps = choose_substeps(s, build_model(s, &scratch));
-  return s;
+// What the run resolves from the settings and its model: the substeps of "auto", the time step,
+// the thread count, the cuts in time order.
+ResolvedSettings resolve(const Settings& s, const Model& model) {
+  ResolvedSettings r;
+  r.substeps = s.simulation.auto_substeps() ? choose_substeps(s, model) : s.simulation.substeps;
+  r.dt = 1.0 / (double(s.simulation.fps) * double(r.substeps));
+  r.gravity = s.simulation.gravity;
+  r.threads = s.simulation.threads > 0 ? s.simulation.threads : omp_get_max_threads();
+  r.cuts = s.cuts;
+  std::stable_sort(r.cuts.begin(), r.cuts.end(),
+                   [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
+  return r;
 }
 
-// The step context's inputs: what every step of the run reads.
-std::unique_ptr<StepContext> make_context(const Settings& s) {
+// The step context's inputs that hold for the whole run (the thread count is set per step).
+std::unique_ptr<StepContext> make_context(const Settings& s, const ResolvedSettings& r) {
   auto ctx = std::make_unique<StepContext>();
-  ctx->dt = s.simulation.dt();
-  ctx->gravity = s.simulation.gravity;
-  ctx->drag = s.material.drag;
-  ctx->max_threads = s.simulation.threads > 0 ? s.simulation.threads : omp_get_max_threads();
-  ctx->threads = ctx->max_threads;
-  ctx->need_spring_lengths = s.tearing.enabled && s.tearing.model == TearingModel::kThreshold;
+  ctx->in.dt = r.dt;
+  ctx->in.gravity = r.gravity;
+  ctx->in.drag = s.material.drag;
+  ctx->in.threads = r.threads;
+  ctx->in.need_spring_lengths = s.tearing.enabled && s.tearing.model == TearingModel::kThreshold;
   return ctx;
 }
 
 }  // namespace
 
 Simulation::Simulation(Settings settings)
-    : settings_(resolve_substeps(std::move(settings))),
+    : settings_(std::move(settings)),
       model_(build_model(settings_, &kinematics_)),
+      resolved_(resolve(settings_, model_)),
       state_(State::from_model(model_)),
       solver_(make_solver(settings_.simulation.solver, SolverOptions::from(settings_.simulation))),
-      context_(make_context(settings_)),
+      context_(make_context(settings_, resolved_)),
+      thread_choice_(std::make_unique<detail::ThreadChoice>()),
       colliders_(std::make_unique<detail::ColliderSet>(settings_.colliders, settings_.base_dir,
                                                        settings_.source)) {
   context_->allocate(model_);
-  context_->colliders = colliders_.get();
+  context_->in.colliders = colliders_.get();
   if (settings_.collision.self)
     self_ = std::make_unique<detail::SelfCollision>(model_, settings_.collision);
   solver_->prepare(model_, kinematics_, *context_);
@@ -84,10 +92,6 @@ Simulation::Simulation(Settings settings)
 }
 
 Simulation::~Simulation() = default;
-
-double Simulation::dt() const {
-  return context_->dt;
-}
 
 // Kinematic particles start still with inverse mass 0; the others at the cloth's velocity.
 void Simulation::init_velocities() {
@@ -119,16 +123,14 @@ void Simulation::init_tearing() {
   if (progressive || !settings_.cuts.empty())
     splitter_ = std::make_unique<detail::Splitter>(model_);
   if (progressive) progressive_ = std::make_unique<detail::ProgressiveTearing>(model_, settings_);
-  std::stable_sort(settings_.cuts.begin(), settings_.cuts.end(),
-                   [](const CutSettings& a, const CutSettings& b) { return a.time < b.time; });
 }
 
-// One step on the thread count the step's ThreadChoice picks (solvers/thread_choice.h): the
+// One step on the thread count the step's ThreadChoice picks (sim/thread_choice.h): the
 // same bits for any count, so only the time depends on it.
 void Simulation::step() {
-  const double t0 = state_.time, dt = context_->dt;
-  const bool adapt = context_->max_threads > 1;
-  if (adapt) context_->threads = context_->thread_choice.next(context_->max_threads);
+  const double t0 = state_.time, dt = resolved_.dt;
+  const bool adapt = resolved_.threads > 1;
+  if (adapt) context_->in.threads = thread_choice_->next(resolved_.threads);
   stage_scripted_cuts(t0, dt);
   stage_kinematics(t0, dt);
   stage_grab(dt);
@@ -136,13 +138,13 @@ void Simulation::step() {
   stage_collide();
   stage_clock(dt);
   stage_tear();
-  if (adapt) context_->thread_choice.done();
+  if (adapt) thread_choice_->done();
 }
 
 // The scene's [[cut]]s due by the middle of this step.
 void Simulation::stage_scripted_cuts(double t0, double dt) {
-  while (next_cut_ < settings_.cuts.size() && settings_.cuts[next_cut_].time <= t0 + 0.5 * dt) {
-    const CutSettings& c = settings_.cuts[next_cut_++];
+  while (next_cut_ < resolved_.cuts.size() && resolved_.cuts[next_cut_].time <= t0 + 0.5 * dt) {
+    const CutSettings& c = resolved_.cuts[next_cut_++];
     cut(c.from, c.to, true);
   }
 }
@@ -221,9 +223,9 @@ void Simulation::stage_clock(double dt) {
 void Simulation::stage_collide() {
   if (!colliders_->empty())
     colliders_->collide(state_, start_x_, start_y_, start_z_, settings_.collision.continuous,
-                        context_->threads);
+                        context_->in.threads);
   if (!self_) return;
-  self_->resolve(model_, state_, start_x_, start_y_, start_z_, context_->threads);
+  self_->resolve(model_, state_, start_x_, start_y_, start_z_, context_->in.threads);
   if (!colliders_->empty())
     colliders_->collide_some(state_, start_x_, start_y_, start_z_, self_->touched());
 }
@@ -260,9 +262,9 @@ void Simulation::advance_frame() {
   const auto begin = std::chrono::steady_clock::now();
   frame_vx_ = state_.vx, frame_vy_ = state_.vy, frame_vz_ = state_.vz;  // no allocation after one
   const double t0 = state_.time;
-  context_->solver_iterations = 0;
-  context_->solver_converged = true;
-  for (int i = 0; i < settings_.simulation.substeps; ++i) step();
+  context_->report.solver_iterations = 0;
+  context_->report.solver_converged = true;
+  for (int i = 0; i < resolved_.substeps; ++i) step();
   ++frame_;
   frame_seconds_ = state_.time - t0;
   last_frame_ms_ =

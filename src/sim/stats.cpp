@@ -52,8 +52,8 @@ void Simulation::check_blow_up() const {
                 fmt::format("{}: the simulation blew up at frame {} (t = {:.4g} s): {}. Try a "
                             "smaller time step: more substeps (now {}, e.g. --set "
                             "simulation.substeps={}), softer springs or more damping.",
-                            settings_.source, frame_, state_.time, what,
-                            settings_.simulation.substeps, 2 * settings_.simulation.substeps));
+                            settings_.source, frame_, state_.time, what, resolved_.substeps,
+                            2 * resolved_.substeps));
   };
   for (std::size_t i = 0; i < model_.particle_count; ++i) {
     if (!std::isfinite(state_.x[i] + state_.y[i] + state_.z[i] + state_.vx[i] + state_.vy[i] +
@@ -107,7 +107,7 @@ FrameStats Simulation::compute_stats(bool intersections) const {
   FrameStats f;
   f.frame = frame_;
   f.time = state_.time;
-  const Vec3& g = settings_.simulation.gravity;
+  const Vec3& g = resolved_.gravity;
   for (std::size_t i = 0; i < model_.particle_count; ++i) {
     const double m = model_.mass[i];
     const double v2 =
@@ -136,9 +136,9 @@ FrameStats Simulation::compute_stats(bool intersections) const {
   f.collider_penetrations = count_penetrations();
   if (intersections) f.self_intersections = detail::count_self_intersections(model_, state_);
   f.step_ms = last_frame_ms_;
-  f.solver_iterations = context_->solver_iterations;
-  f.solver_residual = context_->solver_residual;
-  f.solver_converged = context_->solver_converged;
+  f.solver_iterations = context_->report.solver_iterations;
+  f.solver_residual = context_->report.solver_residual;
+  f.solver_converged = context_->report.solver_converged;
   return f;
 }
 

@@ -51,7 +51,7 @@ void spring_forces(const Springs& sp, const State& s, StepContext& ctx) {
          *__restrict tension = ctx.spring_tension.data();
   const std::ptrdiff_t n = std::ptrdiff_t(sp.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(n) > kParallelGrain)
   for (std::ptrdiff_t e = 0; e < n; ++e) {
     const std::int32_t i = a[e], j = b[e];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
@@ -73,7 +73,7 @@ void spring_forces(const Springs& sp, const State& s, StepContext& ctx) {
 void compute_hinge_forces(const Hinges& hg, const State& s, StepContext& ctx) {
   const std::ptrdiff_t n = std::ptrdiff_t(hg.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(n) > kParallelGrain)
   for (std::ptrdiff_t h = 0; h < n; ++h) {
     const std::int32_t v[4] = {hg.a[h], hg.b[h], hg.c[h], hg.d[h]};
     Vec3 x[4], grad[4];
@@ -96,7 +96,7 @@ void compute_angle_forces(const AngleSprings& as, const State& s, StepContext& c
   const std::ptrdiff_t n = std::ptrdiff_t(as.size());
   ElementForces& out = ctx.angle_forces;
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(n) > kParallelGrain)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const std::int32_t a = as.a[k], b = as.b[k], c = as.c[k];
     const Vec3 d1(s.x[b] - s.x[a], s.y[b] - s.y[a], s.z[b] - s.z[a]);
@@ -120,15 +120,15 @@ void compute_angle_forces(const AngleSprings& as, const State& s, StepContext& c
 
 // Pass 2. Gravity m g, linear air drag -drag * area * v, and the particle's springs in order.
 void gather_forces(const Model& m, const State& s, StepContext& ctx) {
-  const double gx = ctx.gravity.x(), gy = ctx.gravity.y(), gz = ctx.gravity.z();
-  const double drag = ctx.drag;
+  const double gx = ctx.in.gravity.x(), gy = ctx.in.gravity.y(), gz = ctx.in.gravity.z();
+  const double drag = ctx.in.drag;
   const std::int32_t* __restrict offset = ctx.adjacency_offset.data();
   const std::int32_t* __restrict adj = ctx.adjacency.data();
   const double *__restrict sfx = ctx.spring_fx.data(), *__restrict sfy = ctx.spring_fy.data(),
                *__restrict sfz = ctx.spring_fz.data();
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(n) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(n) > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double mass = m.mass[i], c = drag * m.area[i];
     double fx = mass * gx - c * s.vx[i], fy = mass * gy - c * s.vy[i], fz = mass * gz - c * s.vz[i];

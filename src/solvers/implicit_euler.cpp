@@ -102,7 +102,7 @@ void ImplicitEuler::multiply(const Model& m, const StepContext& ctx, const std::
                              std::vector<Vec3>& out) {
   const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size()), np = std::ptrdiff_t(m.particle_count);
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(ne) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(ne) > kParallelGrain)
   for (std::ptrdiff_t e = 0; e < ne; ++e) {
     const Vec3 d = p[std::size_t(m.springs.a[e])] - p[std::size_t(m.springs.b[e])];
     spring_out_[e] = Vec3(hxx_[e] * d.x() + hxy_[e] * d.y() + hxz_[e] * d.z(),
@@ -111,7 +111,7 @@ void ImplicitEuler::multiply(const Model& m, const StepContext& ctx, const std::
   }
   const std::ptrdiff_t nh = std::ptrdiff_t(m.hinges.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(nh) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(nh) > kParallelGrain)
   for (std::ptrdiff_t h = 0; h < nh; ++h) {
     const Vec3* g = &hinge_grad_[4 * std::size_t(h)];
     const double sum =
@@ -130,7 +130,7 @@ void ImplicitEuler::multiply_angles(const Model& m, const StepContext& ctx,
                                     const std::vector<Vec3>& p) {
   const std::ptrdiff_t na = std::ptrdiff_t(m.angles.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(na) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(na) > kParallelGrain)
   for (std::ptrdiff_t k = 0; k < na; ++k) {
     const Vec3& pb = p[std::size_t(m.angles.b[k])];
     const Vec3 s = angle_p1_[k] * (p[std::size_t(m.angles.a[k])] - pb) +
@@ -145,7 +145,7 @@ void ImplicitEuler::multiply_angles(const Model& m, const StepContext& ctx,
 void ImplicitEuler::gather(const StepContext& ctx, const std::vector<Vec3>& p,
                            std::vector<Vec3>& out, std::ptrdiff_t np) const {
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(np) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(np) > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < np; ++i) {
     Vec3 sum = diag_[i] * p[i];
     if (friction_[i] > 0.0) sum += friction_[i] * (p[i] - normal_[i].dot(p[i]) * normal_[i]);
@@ -170,10 +170,10 @@ void ImplicitEuler::gather(const StepContext& ctx, const std::vector<Vec3>& p,
 // strip or sheet hanging at an angle to the axes couples x, y and z in every spring block, and
 // Jacobi on the scalar diagonal then takes about twice the iterations.
 void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size()), np = std::ptrdiff_t(m.particle_count);
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(ne) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(ne) > kParallelGrain)
   for (std::ptrdiff_t e = 0; e < ne; ++e) {
     const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
     const Vec3 xa(s.x[a], s.y[a], s.z[a]), xb(s.x[b], s.y[b], s.z[b]);
@@ -187,7 +187,7 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
   assemble_angles(m, s, ctx);
   const std::ptrdiff_t nh = std::ptrdiff_t(m.hinges.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(nh) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(nh) > kParallelGrain)
   for (std::ptrdiff_t k = 0; k < nh; ++k) {
     const std::int32_t v[4] = {m.hinges.a[k], m.hinges.b[k], m.hinges.c[k], m.hinges.d[k]};
     Vec3 x[4];
@@ -203,9 +203,9 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
       hinge_out_[4 * std::size_t(k) + std::size_t(j)] = -hinge_coef_[k] * rate * g[j];
   }
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(np) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(np) > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < np; ++i) {
-    diag_[i] = m.mass[i] + h * ctx.drag * m.area[i];
+    diag_[i] = m.mass[i] + h * ctx.in.drag * m.area[i];
     Vec3 rhs = h * Vec3(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
     Mat3 pre = diag_[i] * Mat3::Identity();
     for (std::int32_t k = ctx.adjacency_offset[i]; k < ctx.adjacency_offset[i + 1]; ++k) {
@@ -236,10 +236,10 @@ void ImplicitEuler::assemble(const Model& m, const State& s, StepContext& ctx) {
 // Per angle spring: P1, P2 at the current positions, h^2 k, and h^2 df/dx v0 = -h^2 k J^T J v0
 // into angle_out_ for the right-hand side.
 void ImplicitEuler::assemble_angles(const Model& m, const State& s, StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const std::ptrdiff_t na = std::ptrdiff_t(m.angles.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(na) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(na) > kParallelGrain)
   for (std::ptrdiff_t k = 0; k < na; ++k) {
     const std::int32_t a = m.angles.a[k], b = m.angles.b[k], c = m.angles.c[k];
     Vec3 r;
@@ -266,14 +266,14 @@ void ImplicitEuler::assemble_angles(const Model& m, const State& s, StepContext&
 // solvers. (Speculative constraints on every particle predicted to arrive within the step
 // were tried: on a sphere they fed energy into the sheet at impact and blew it up.)
 void ImplicitEuler::classify(const Model& m, const State& s, const StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     type_[i] = s.inv_mass[i] == 0.0 ? kFixed : kFree;
-    if (type_[i] == kFixed || !ctx.colliders) continue;
+    if (type_[i] == kFixed || !ctx.in.colliders) continue;
     const Vec3 v(s.vx[i], s.vy[i], s.vz[i]), f(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
-    for (std::size_t c = 0; c < ctx.colliders->size(); ++c) {
-      const ColliderSettings& collider = (*ctx.colliders)[c].settings();
-      const detail::ContactQuery q = ctx.colliders->query(c, Vec3(s.x[i], s.y[i], s.z[i]));
+    for (std::size_t c = 0; c < ctx.in.colliders->size(); ++c) {
+      const ColliderSettings& collider = (*ctx.in.colliders)[c].settings();
+      const detail::ContactQuery q = ctx.in.colliders->query(c, Vec3(s.x[i], s.y[i], s.z[i]));
       if (q.phi > kTouching) continue;
       const Vec3 n = q.normal;
       // The normal velocity that reaches the surface in one step, relative to the surface's
@@ -321,7 +321,7 @@ void ImplicitEuler::advance(const Model& m, State& s, StepContext& ctx) {
   // The contact impulse along n is what the constraint supplied: (A dv - b) . n, in kg m/s;
   // the next step's friction uses it.
   multiply(m, ctx, dv_, q_);
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   for (std::size_t i = 0; i < n; ++i) {
     impulse_[i] = type_[i] == kContact ? std::max(0.0, (q_[i] - b_[i]).dot(normal_[i])) : 0.0;
     const Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) + dv_[i];
@@ -376,24 +376,24 @@ void ImplicitEuler::limit_strain(const Model& m, State& s, const StepContext& ct
 // The velocity changes by the move over h on the path, not along the normal (that would
 // launch them).
 void ImplicitEuler::project_out(const Model& m, State& s, const StepContext& ctx, bool path) {
-  if (!ctx.colliders) return;
+  if (!ctx.in.colliders) return;
   constexpr double kOutside = 1e-7;  // m: beyond the surface, within classify's touching band
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     if (weight_[i] == 0.0) continue;
-    for (std::size_t c = 0; c < ctx.colliders->size(); ++c) {
+    for (std::size_t c = 0; c < ctx.in.colliders->size(); ++c) {
       const Vec3 x1 = end_[i];
-      if (ctx.colliders->point_clear(c, x1.x(), x1.y(), x1.z())) continue;
-      detail::ContactQuery q = ctx.colliders->query(c, x1);
+      if (ctx.in.colliders->point_clear(c, x1.x(), x1.y(), x1.z())) continue;
+      detail::ContactQuery q = ctx.in.colliders->query(c, x1);
       if (q.phi >= 0.0) continue;
       Vec3 out(s.x[i], s.y[i], s.z[i]), in = x1;
-      if (path && ctx.colliders->query(c, out).phi > kTouching) {
+      if (path && ctx.in.colliders->query(c, out).phi > kTouching) {
         constexpr int kBisections = 32;  // of a path of at most a few cm: well below 1 nm
         for (int k = 0; k < kBisections; ++k) {
           const Vec3 mid = 0.5 * (out + in);
-          (ctx.colliders->query(c, mid).phi < 0.0 ? in : out) = mid;
+          (ctx.in.colliders->query(c, mid).phi < 0.0 ? in : out) = mid;
         }
-        q = ctx.colliders->query(c, out);
+        q = ctx.in.colliders->query(c, out);
         out += (kOutside - q.phi) * q.normal;
         const Vec3 move = out - x1;
         s.vx[i] += move.x() / h, s.vy[i] += move.y() / h, s.vz[i] += move.z() / h;
@@ -413,7 +413,7 @@ void ImplicitEuler::project_out(const Model& m, State& s, const StepContext& ctx
 // the length allowed (before its correction).
 double ImplicitEuler::limit_pass(const Model& m, State& s, const StepContext& ctx) {
   const Springs& sp = m.springs;
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   double worst = 0.0;
   for (std::size_t e = 0; e < sp.size(); ++e) {
     if (sp.kind[e] != SpringKind::kStructural || s.broken[e]) continue;
@@ -443,34 +443,34 @@ void ImplicitEuler::solve(const Model& m, StepContext& ctx) {
     precond_[i] = precond_[i].inverse().eval();  // 3x3 by cofactors; SPD, so invertible
   use_factor_ = false;
   if (cholesky_) {
-    if (refactor_ || ctx.dt != factor_dt_) build_factor(m);
-    factor_dt_ = ctx.dt;
+    if (refactor_ || ctx.in.dt != factor_dt_) build_factor(m);
+    factor_dt_ = ctx.in.dt;
     use_factor_ = factor_.ready();
   }
   // delta0 = filter(b)^T P^-1 filter(b), with r_ = filter(b) here.
   r_ = b_;
   filter(r_);
   precondition(r_, s_);
-  const double delta0 = dot(r_, s_, partial_, ctx.threads);
+  const double delta0 = dot(r_, s_, partial_, ctx.in.threads);
   multiply(m, ctx, dv_, q_);
   for (std::size_t i = 0; i < n; ++i) r_[i] = b_[i] - q_[i];
   filter(r_);
   precondition(r_, c_);
   filter(c_);
-  double delta = dot(r_, c_, partial_, ctx.threads);
+  double delta = dot(r_, c_, partial_, ctx.in.threads);
   // The residual is relative to the right-hand side or, when that is smaller, to the weight's
   // impulse over the step (as delta, in J: M (h g)^2): near rest b is the rounding of a force
   // balance, and asking for 1e-7 of that kept a settled 40-segment strip at the 500 cap every
   // step. Below kFloor (J) the system is solved to rounding anyway: iterating on rounding
   // noise can lose conjugacy and diverge.
-  const double weight = m.total_mass * (ctx.dt * ctx.gravity).squaredNorm();
+  const double weight = m.total_mass * (ctx.in.dt * ctx.in.gravity).squaredNorm();
   const double target = cg_tolerance_ * cg_tolerance_ * std::max(delta0, weight);
   int it = 0;
   constexpr double kFloor = 1e-32;
   while (it < cg_max_iterations_ && delta > target && delta > kFloor) {
     multiply(m, ctx, c_, q_);
     filter(q_);
-    const double cq = dot(c_, q_, partial_, ctx.threads);
+    const double cq = dot(c_, q_, partial_, ctx.in.threads);
     if (!(cq > 0.0)) break;
     const double alpha = delta / cq;
     for (std::size_t i = 0; i < n; ++i) {
@@ -479,17 +479,18 @@ void ImplicitEuler::solve(const Model& m, StepContext& ctx) {
     }
     precondition(r_, s_);
     const double previous = delta;
-    delta = dot(r_, s_, partial_, ctx.threads);
+    delta = dot(r_, s_, partial_, ctx.in.threads);
     const double beta = delta / previous;
     for (std::size_t i = 0; i < n; ++i) c_[i] = s_[i] + beta * c_[i];
     filter(c_);
     ++it;
   }
-  ctx.solver_iterations += it;
+  ctx.report.solver_iterations += it;
   refactor_ = it > kRefactorAfter;
-  if (it >= cg_max_iterations_ && delta > target && delta > kFloor) ctx.solver_converged = false;
+  if (it >= cg_max_iterations_ && delta > target && delta > kFloor)
+    ctx.report.solver_converged = false;
   const double scale = std::max(delta0, weight);
-  ctx.solver_residual = scale > 0.0 ? std::sqrt(std::max(0.0, delta) / scale) : 0.0;
+  ctx.report.solver_residual = scale > 0.0 ? std::sqrt(std::max(0.0, delta) / scale) : 0.0;
 }
 
 // z = P^-1 r: the factor's solve, or the inverted 3x3 diagonal blocks.
@@ -522,7 +523,7 @@ void ImplicitEuler::add_friction(const Model& m, const State& s, const StepConte
     const Vec3 v = Vec3(s.vx[i], s.vy[i], s.vz[i]) - surface_velocity_[i];  // relative
     const Vec3 vt = v - n.dot(v) * n;
     const Vec3 f(ctx.fx[i], ctx.fy[i], ctx.fz[i]);
-    const Vec3 free = vt + ctx.dt / m.mass[i] * (f - n.dot(f) * n);  // m/s, without friction
+    const Vec3 free = vt + ctx.in.dt / m.mass[i] * (f - n.dot(f) * n);  // m/s, without friction
     const double mu = vt.norm() < kSticking ? contact_static_[i] : contact_friction_[i];
     const double slip = free.norm() - mu * impulse_[i] / m.mass[i];  // m/s, |v_t'|
     const double hc = std::min(mu * impulse_[i] / std::max(slip, kSlowest),

@@ -87,7 +87,7 @@ void Projective::add_bending(const Model& m, double h) {
 }
 
 void Projective::refactor_if_needed(const Model& m, const State& s, const StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const std::size_t n = m.particle_count;
   bool same = factored_ && factored_dt_ == h && factored_broken_ == s.broken_count;
   for (std::size_t i = 0; same && i < n; ++i) same = factored_fixed_[i] == (s.inv_mass[i] == 0.0);
@@ -96,7 +96,7 @@ void Projective::refactor_if_needed(const Model& m, const State& s, const StepCo
   system_.diagonal.resize(n);
   system_.fixed.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    system_.diagonal[i] = m.mass[i] + h * ctx.drag * m.area[i];
+    system_.diagonal[i] = m.mass[i] + h * ctx.in.drag * m.area[i];
     system_.fixed[i] = s.inv_mass[i] == 0.0;
   }
   for (std::size_t e = 0; e < m.springs.size(); ++e) {
@@ -123,17 +123,17 @@ void Projective::refactor_if_needed(const Model& m, const State& s, const StepCo
 // v0 and x0, and the first iterate: the velocity gravity and drag alone give (held particles
 // keep their scripted velocity).
 void Projective::predict(const Model& m, const State& s, const StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double v[3] = {s.vx[i], s.vy[i], s.vz[i]}, x[3] = {s.x[i], s.y[i], s.z[i]};
     const double keep =
-        s.inv_mass[i] > 0.0 ? m.mass[i] / (m.mass[i] + h * ctx.drag * m.area[i]) : 1.0;
+        s.inv_mass[i] > 0.0 ? m.mass[i] / (m.mass[i] + h * ctx.in.drag * m.area[i]) : 1.0;
     for (int c = 0; c < 3; ++c) {
       const std::size_t k = 3 * std::size_t(i) + std::size_t(c);
       x0_[k] = x[c];
       v0_[k] = v[c];
-      v_[k] = s.inv_mass[i] > 0.0 ? keep * (v[c] + h * ctx.gravity[c]) : v[c];
+      v_[k] = s.inv_mass[i] > 0.0 ? keep * (v[c] + h * ctx.in.gravity[c]) : v[c];
     }
     contact_[std::size_t(i)] = -1;
     impulse_[std::size_t(i)] = 0.0;
@@ -156,9 +156,9 @@ void Projective::place(const Model& m, State& s, double h) {
 // size is kept as the contact's impulse). Returns sum |r|^2 / m, twice the kinetic energy
 // the residual momentum would carry.
 double Projective::residual(const Model& m, State& s, StepContext& ctx) {
-  place(m, s, ctx.dt);
+  place(m, s, ctx.in.dt);
   compute_forces(m, s, ctx);
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
   double norm = 0.0;
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -180,9 +180,9 @@ double Projective::residual(const Model& m, State& s, StepContext& ctx) {
 
 // Puts free particles that the iterate takes inside a collider back on its surface.
 void Projective::contacts(const Model& m, const StepContext& ctx) {
-  if (!ctx.colliders || ctx.colliders->empty()) return;
-  const detail::ColliderSet& colliders = *ctx.colliders;
-  const double h = ctx.dt;
+  if (!ctx.in.colliders || ctx.in.colliders->empty()) return;
+  const detail::ColliderSet& colliders = *ctx.in.colliders;
+  const double h = ctx.in.dt;
   for (std::size_t i = 0; i < m.particle_count; ++i) {
     if (factored_fixed_[i]) continue;
     double* v = &v_[3 * i];
@@ -216,7 +216,7 @@ void Projective::add_contact(const StepContext& ctx, std::ptrdiff_t i, double* r
   impulse_[p] = impulse;
   if (push < 0.0)
     for (int c = 0; c < 3; ++c) r[c] -= push * nn[c];
-  const ColliderSettings& cs = (*ctx.colliders)[std::size_t(contact_[p])].settings();
+  const ColliderSettings& cs = (*ctx.in.colliders)[std::size_t(contact_[p])].settings();
   const double* v = &v_[3 * p];
   Vec3 slip = Vec3(v[0], v[1], v[2]) - contact_velocity_[p];
   slip -= slip.dot(nn) * nn;
@@ -237,8 +237,8 @@ void Projective::advance(const Model& m, State& s, StepContext& ctx) {
   // measured on the peer scene (about 0.957 per iteration at 64^2; 0.98 overshoots).
   constexpr int kPlain = 2;
   constexpr double rho = 0.95;
-  const double target =
-      kTolerance * kTolerance * total_mass_ * (ctx.dt * ctx.dt) * ctx.gravity.squaredNorm();
+  const double target = kTolerance * kTolerance * total_mass_ * (ctx.in.dt * ctx.in.dt) *
+                        ctx.in.gravity.squaredNorm();
   double first = 0.0, best = 0.0, omega = 1.0;
   int it = 0;
   for (; it < iterations_; ++it) {
@@ -263,9 +263,9 @@ void Projective::advance(const Model& m, State& s, StepContext& ctx) {
     contacts(m, ctx);
   }
   if (it == iterations_ && residual(m, s, ctx) > best) v_ = v_best_;
-  place(m, s, ctx.dt);
-  ctx.solver_iterations += it;
-  ctx.solver_residual = first > 0.0 ? std::sqrt(best / first) : 0.0;
+  place(m, s, ctx.in.dt);
+  ctx.report.solver_iterations += it;
+  ctx.report.solver_residual = first > 0.0 ? std::sqrt(best / first) : 0.0;
   ctx.have_forces = false;  // the forces are the last iterate's, not the end's
 }
 

@@ -6,10 +6,10 @@
 #include <drape/kinematics.h>
 #include <drape/model.h>
 #include <drape/settings.h>
+#include <drape/solvers.h>
 #include <drape/state.h>
 
 #include "io/binary.h"
-#include "solvers/thread_choice.h"
 
 #include <memory>
 #include <span>
@@ -48,29 +48,35 @@ struct ElementForces {
   }
 };
 
+// What one step reads: set by the simulation before the step and constant during it.
+struct StepInputs {
+  double dt = 0.0;                // s, the run's time step
+  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2 (the scene's, or Simulation::set_gravity's)
+  double drag = 0.0;              // N*s/m^3, air drag per unit area
+  int threads = 0;  // OpenMP threads of this step (the simulation's ThreadChoice); 0: all
+  const detail::ColliderSet* colliders = nullptr;  // for solvers that constrain contacts
+  bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
+};
+
+// What the steps of a frame report: reset by the simulation at the start of a frame, written
+// by each step (0 for the explicit solvers).
+struct StepReport {
+  long long solver_iterations = 0;  // CG iterations (implicit), local-global iterations
+                                    // (projective) or constraint sweeps (xpbd)
+  double solver_residual = 0.0;     // relative residual of the last linear solve
+  bool solver_converged = true;     // false when a step's linear solve stopped at its cap
+};
+
 // What a solver's step reads, reports and works in, as Jolt's soft-body update context: the
-// inputs are the run's, set once by the simulation; the report is written by each step and
-// summed over a frame by the simulation; the scratch is sized once per model (allocate, again
-// at each re-bake) and reused, so that a step allocates nothing.
+// inputs (constant during a step), the report, and the scratch, which is sized once per model
+// (allocate, again at each re-bake) and reused, so that a step allocates nothing.
 //
 // Forces are computed in two passes so that no two threads ever write the same particle and
 // the sums do not depend on the thread count: each spring writes its own force (pass 1), then
 // each particle adds up its springs in a fixed order, from a table built here (pass 2).
 struct StepContext {
-  // Inputs, the same for every step of the run.
-  double dt = 0.0;                // s, the one time step of the run
-  Vec3 gravity{0.0, -9.81, 0.0};  // m/s^2
-  double drag = 0.0;              // N*s/m^3, air drag per unit area
-  int threads = 0;  // OpenMP threads of this step (the simulation's choice, at most max_threads)
-  int max_threads = 1;                             // the run's threads (simulation.threads or all)
-  detail::ThreadChoice thread_choice;              // picks `threads` step by step
-  const detail::ColliderSet* colliders = nullptr;  // for solvers that constrain contacts
-  bool need_spring_lengths = false;  // tearing is on: each step leaves spring_length/tension valid
-
-  // Report, reset by the simulation at the start of a frame (0 for the explicit solvers).
-  long long solver_iterations = 0;  // CG iterations (implicit) or constraint sweeps (xpbd)
-  double solver_residual = 0.0;     // relative residual of the last linear solve
-  bool solver_converged = true;     // false when a step's linear solve stopped at its cap
+  StepInputs in;
+  StepReport report;
 
   // Scratch: the last force evaluation, and the tables that sum it per particle.
   std::vector<double> fx, fy, fz;                       // N, total force on each particle
@@ -159,14 +165,17 @@ class Solver {
   }
 };
 
+// One solver of the list: what it is, how to make one, and its rule for `substeps = "auto"`.
 struct SolverEntry {
-  const char* name;
-  const char* summary;
+  SolverTraits traits;
   std::unique_ptr<Solver> (*make)(const SolverOptions& options);
+  int (*substeps)(const Settings& settings, const Model& model);  // solvers/step_choice.h
 };
 
 // The one list of solvers; adding a solver adds a line to it (solvers/registry.cpp).
 std::span<const SolverEntry> solver_registry();
+// The entry named `name`; throws Error(kInput) for an unknown name.
+const SolverEntry& solver_entry(std::string_view name);
 std::unique_ptr<Solver> make_solver(std::string_view name, const SolverOptions& options = {});
 
 }  // namespace drape

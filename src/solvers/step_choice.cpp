@@ -2,6 +2,8 @@
 // that a solver's rule can be tuned here without touching the solver.
 #include "solvers/step_choice.h"
 
+#include "solvers/solver.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -52,6 +54,8 @@ int steps_for(double frame, double dt) {
   return int(std::clamp(std::ceil(frame / dt), 1.0, double(kMostSubsteps)));
 }
 
+}  // namespace
+
 // Symplectic Euler and velocity Verlet are stable for dt < 2 / omega_max (the leapfrog
 // bound); the Gershgorin bound is above omega_max, and 0.9 leaves room for damping and for
 // springs stretched past their rest stiffness by contact.
@@ -90,15 +94,8 @@ int implicit_substeps(const Settings& s, const Model&) {
   return std::max(2, steps_for(1.0 / s.simulation.fps, 1.0 / 60.0));
 }
 
-}  // namespace
-
 int choose_substeps(const Settings& settings, const Model& model) {
-  const std::string& solver = settings.simulation.solver;
-  if (solver == "xpbd") return xpbd_substeps(settings, model);
-  if (solver == "implicit-euler" || solver == "projective")
-    return implicit_substeps(settings, model);
-  if (solver == "explicit-euler") return forward_euler_substeps(settings, model);
-  return explicit_substeps(settings, model);  // symplectic-euler, verlet, and any new one
+  return solver_entry(settings.simulation.solver).substeps(settings, model);
 }
 
 }  // namespace drape

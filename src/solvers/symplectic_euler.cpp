@@ -8,10 +8,10 @@ namespace drape {
 
 void SymplecticEuler::advance(const Model& model, State& s, StepContext& ctx) {
   compute_forces(model, s, ctx);
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   const ParticleViews p(s, ctx);
 #pragma omp parallel for simd schedule(static) \
-    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+    num_threads(ctx.in.threads) if (model.particle_count > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < p.count; ++i) {
     const double hw = h * p.inv_mass[i];
     p.vx[i] += hw * p.fx[i];

@@ -12,7 +12,7 @@ namespace {
 void kick(const Model& model, State& s, const StepContext& ctx, double h) {
   const std::ptrdiff_t n = std::ptrdiff_t(model.particle_count);
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+    num_threads(ctx.in.threads) if (model.particle_count > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double hw = h * s.inv_mass[i];
     s.vx[i] += hw * ctx.fx[i];
@@ -24,12 +24,12 @@ void kick(const Model& model, State& s, const StepContext& ctx, double h) {
 }  // namespace
 
 void VelocityVerlet::advance(const Model& model, State& s, StepContext& ctx) {
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   if (!ctx.have_forces) compute_forces(model, s, ctx);
   kick(model, s, ctx, 0.5 * h);
   const std::ptrdiff_t n = std::ptrdiff_t(model.particle_count);
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (model.particle_count > kParallelGrain)
+    num_threads(ctx.in.threads) if (model.particle_count > kParallelGrain)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     s.x[i] += h * s.vx[i];
     s.y[i] += h * s.vy[i];

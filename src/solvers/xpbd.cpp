@@ -284,14 +284,15 @@ void Xpbd<Real>::refresh_compliance(const Model& m, const State& s, double h) {
 // v += h g (drag implicit), x_prev = x, and the predicted x + h v into the float positions.
 template <class Real>
 void Xpbd<Real>::predict(const Model& m, State& s, const StepContext& ctx) {
-  const double h = ctx.dt, gx = ctx.gravity.x(), gy = ctx.gravity.y(), gz = ctx.gravity.z();
+  const double h = ctx.in.dt, gx = ctx.in.gravity.x(), gy = ctx.in.gravity.y(),
+               gz = ctx.in.gravity.z();
   const double ox = origin_.x(), oy = origin_.y(), oz = origin_.z();
   const std::ptrdiff_t n = std::ptrdiff_t(m.particle_count);
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double w = s.inv_mass[i];
     if (w > 0.0) {
-      const double keep = 1.0 / (1.0 + h * ctx.drag * m.area[i] * w);  // implicit drag
+      const double keep = 1.0 / (1.0 + h * ctx.in.drag * m.area[i] * w);  // implicit drag
       s.vx[i] = keep * s.vx[i] + h * gx;
       s.vy[i] = keep * s.vy[i] + h * gy;
       s.vz[i] = keep * s.vz[i] + h * gz;
@@ -310,9 +311,9 @@ void Xpbd<Real>::predict(const Model& m, State& s, const StepContext& ctx) {
 // mu_s times the normal correction (static), else shortened by mu_k times it.
 template <class Real>
 void Xpbd<Real>::solve_contacts(const StepContext& ctx) {
-  if (!ctx.colliders || ctx.colliders->empty()) return;
-  const detail::ColliderSet& colliders = *ctx.colliders;
-  const double h = ctx.dt;
+  if (!ctx.in.colliders || ctx.in.colliders->empty()) return;
+  const detail::ColliderSet& colliders = *ctx.in.colliders;
+  const double h = ctx.in.dt;
   const std::ptrdiff_t n = std::ptrdiff_t(px_.size());
 #pragma omp for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -385,14 +386,14 @@ void Xpbd<Real>::store_velocities(State& s) {
 // particles, and a static schedule only splits them: the result is the same for any thread count.
 template <class Real>
 void Xpbd<Real>::advance(const Model& m, State& s, StepContext& ctx) {
-  refresh_compliance(m, s, ctx.dt);
+  refresh_compliance(m, s, ctx.in.dt);
   std::fill(springs_.lambda.begin(), springs_.lambda.end(), Real(0));
   std::fill(hinge_lambda_.begin(), hinge_lambda_.end(), 0.0);
   std::fill(angle_lambda_.begin(), angle_lambda_.end(), 0.0);
-  const double h = ctx.dt;
+  const double h = ctx.in.dt;
   if (m.particle_count > 0) origin_ = Vec3(s.x[0], s.y[0], s.z[0]);
   const bool parallel = m.particle_count > kParallelGrain || m.springs.size() > 4 * kParallelGrain;
-  const int threads = ctx.threads > 0 ? ctx.threads : omp_get_max_threads();
+  const int threads = ctx.in.threads > 0 ? ctx.in.threads : omp_get_max_threads();
 #pragma omp parallel num_threads(threads) if (parallel && threads > 1)
   {
     predict(m, s, ctx);
@@ -409,10 +410,10 @@ void Xpbd<Real>::advance(const Model& m, State& s, StepContext& ctx) {
       store_velocities(s);
     }
   }
-  ctx.solver_iterations += iterations_;
+  ctx.report.solver_iterations += iterations_;
   // Tearing reads spring lengths and tensions: the constraint forces of this step, only when
   // they are needed.
-  if (ctx.need_spring_lengths)
+  if (ctx.in.need_spring_lengths)
     evaluate_forces(m, s, ctx);
   else
     ctx.have_forces = false;
@@ -423,10 +424,10 @@ void Xpbd<Real>::advance(const Model& m, State& s, StepContext& ctx) {
 // this is defined for inextensible constraints too.
 template <class Real>
 void Xpbd<Real>::evaluate_forces(const Model& m, const State& s, StepContext& ctx) {
-  const double inv_h2 = 1.0 / (ctx.dt * ctx.dt);
+  const double inv_h2 = 1.0 / (ctx.in.dt * ctx.in.dt);
   const std::ptrdiff_t ne = std::ptrdiff_t(m.springs.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(ne) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(ne) > kParallelGrain)
   for (std::ptrdiff_t e = 0; e < ne; ++e) {
     const std::int32_t a = m.springs.a[e], b = m.springs.b[e];
     const double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b], dz = s.z[a] - s.z[b];
@@ -443,7 +444,7 @@ void Xpbd<Real>::evaluate_forces(const Model& m, const State& s, StepContext& ct
   // A hinge's constraint force on vertex i is (d theta/d x_i) lambda / h^2, likewise.
   const std::ptrdiff_t nh = std::ptrdiff_t(m.hinges.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(nh) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(nh) > kParallelGrain)
   for (std::ptrdiff_t h = 0; h < nh; ++h) {
     const std::int32_t v[4] = {m.hinges.a[h], m.hinges.b[h], m.hinges.c[h], m.hinges.d[h]};
     Vec3 x[4], g[4];
@@ -461,7 +462,7 @@ void Xpbd<Real>::evaluate_forces(const Model& m, const State& s, StepContext& ct
   // An angle spring's force on its vertex j is J_j^T lambda / h^2 (J symmetric per block).
   const std::ptrdiff_t na = std::ptrdiff_t(m.angles.size());
 #pragma omp parallel for schedule(static) \
-    num_threads(ctx.threads) if (std::size_t(na) > kParallelGrain)
+    num_threads(ctx.in.threads) if (std::size_t(na) > kParallelGrain)
   for (std::ptrdiff_t k = 0; k < na; ++k) {
     const std::int32_t v[3] = {m.angles.a[k], m.angles.b[k], m.angles.c[k]};
     auto at = [&s](std::int32_t i) { return Vec3(s.x[i], s.y[i], s.z[i]); };
