@@ -1,7 +1,7 @@
 // `drape bench --scaling`: the peer scene (scenes/peer.toml: 1 m cloth, two corners pinned, over
 // a sphere) at growing grids with each large-step solver, and the cost exponent of ms/frame
 // against the particle count.
-#include "bench_commands.h"
+#include "bench_command.h"
 
 #include <drape/drape.h>
 

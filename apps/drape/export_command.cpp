@@ -2,7 +2,7 @@
 
 #include <drape/drape.h>
 
-#include "lab_commands.h"
+#include "lab_command.h"
 #include "progress.h"
 
 #include <fmt/format.h>

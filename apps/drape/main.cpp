@@ -2,15 +2,15 @@
 // API.
 #include <drape/drape.h>
 
-#include "bench_commands.h"
+#include "bench_command.h"
 #include "export_command.h"
-#include "lab_commands.h"
+#include "lab_command.h"
 #include "progress.h"
-#include "render_commands.h"
+#include "render_command.h"
 #include "run_command.h"
 #include "sweep_command.h"
 #include "validate_command.h"
-#include "viewer.h"
+#include "viewer/viewer.h"
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>

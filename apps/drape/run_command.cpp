@@ -7,9 +7,9 @@
 #include <drape/drape.h>
 
 #include "export_command.h"
-#include "lab_commands.h"
+#include "lab_command.h"
 #include "progress.h"
-#include "render_commands.h"
+#include "render_command.h"
 
 #include <fmt/format.h>
 #include <algorithm>

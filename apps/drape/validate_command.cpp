@@ -3,7 +3,7 @@
 // validation.png.
 #include "validate_command.h"
 
-#include "lab_commands.h"
+#include "lab_command.h"
 #include "run_command.h"
 
 #include <drape/drape.h>

@@ -1,4 +1,4 @@
-// `drape materials` and `drape lab cantilever|drape` (apps/drape/lab_commands.cpp).
+// `drape materials` and `drape lab cantilever|drape` (apps/drape/lab_command.cpp).
 #pragma once
 
 #include <drape/lab.h>

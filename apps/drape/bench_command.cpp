@@ -1,4 +1,4 @@
-#include "bench_commands.h"
+#include "bench_command.h"
 
 #include <drape/drape.h>
 

@@ -1,8 +1,8 @@
 // `drape render`, `drape run --render` and the preview picture: the scene's colliders and the
 // cloth drawn by the headless renderer, one camera for a whole run, and ffmpeg for the video.
-#include "render_commands.h"
+#include "render_command.h"
 
-#include "lab_commands.h"
+#include "lab_command.h"
 #include "progress.h"
 
 #include <drape/drape.h>

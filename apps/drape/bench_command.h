@@ -1,5 +1,5 @@
 // `drape bench`: times the step loop, or compares the solvers' accuracy
-// (apps/drape/bench_commands.cpp).
+// (apps/drape/bench_command.cpp).
 #pragma once
 
 #include <drape/drape.h>

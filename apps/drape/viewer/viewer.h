@@ -1,4 +1,4 @@
-// `drape view`: the interactive viewer (apps/drape/viewer.cpp).
+// `drape view`: the interactive viewer (apps/drape/viewer/viewer.cpp).
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
 // Pictures from the command line: `drape render`, `drape run --render` and the preview
-// picture every run ends with (apps/drape/render_commands.cpp).
+// picture every run ends with (apps/drape/render_command.cpp).
 #pragma once
 
 #include <drape/render.h>

@@ -1,4 +1,4 @@
-#include "lab_commands.h"
+#include "lab_command.h"
 
 #include <drape/drape.h>
 
