@@ -141,12 +141,15 @@ target_include_directories(drape_render PUBLIC ${CMAKE_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_render PUBLIC drape::drape PRIVATE PkgConfig::EPOXY fmt::fmt)
 
-add_executable(drape_cli apps/drape/main.cpp apps/drape/progress.cpp apps/drape/lab_command.cpp
-               apps/drape/render_command.cpp apps/drape/run_command.cpp apps/drape/export_command.cpp
-               apps/drape/bench_command.cpp apps/drape/bench_scaling.cpp apps/drape/viewer/viewer.cpp
+add_executable(drape_cli apps/drape/main.cpp apps/drape/command.cpp apps/drape/output_folder.cpp
+               apps/drape/progress.cpp apps/drape/run_command.cpp apps/drape/render_command.cpp
+               apps/drape/view_command.cpp apps/drape/viewer/viewer.cpp
                apps/drape/viewer/viewer_input.cpp apps/drape/viewer/viewer_panels.cpp
-               apps/drape/sweep_command.cpp apps/drape/validate_command.cpp
-               apps/drape/validate_plot.cpp)
+               apps/drape/export_command.cpp apps/drape/scenes_command.cpp
+               apps/drape/info_command.cpp apps/drape/bench_command.cpp apps/drape/bench_scaling.cpp
+               apps/drape/materials_command.cpp apps/drape/lab_command.cpp
+               apps/drape/validate_command.cpp apps/drape/validate_plot.cpp
+               apps/drape/sweep_command.cpp)
 set_target_properties(drape_cli PROPERTIES OUTPUT_NAME drape)
 target_link_libraries(drape_cli PRIVATE drape::drape drape::lab drape::render CLI11::CLI11 fmt::fmt
                       PkgConfig::GLFW PkgConfig::IMGUI PkgConfig::EPOXY)

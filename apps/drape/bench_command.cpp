@@ -1,11 +1,14 @@
 #include "bench_command.h"
 
+#include "command.h"
+
 #include <drape/drape.h>
 
 #include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 namespace drape::cli {
 
@@ -100,8 +103,6 @@ int bench_compare(const BenchOptions& o) {
   return 0;
 }
 
-}  // namespace
-
 // Times the step loop (no output). Substeps grow with the grid so that the explicit integrators
 // stay stable: their limit dt ~ sqrt(m/k) shrinks like the spacing when k is kept per width.
 int bench(const BenchOptions& o) {
@@ -145,4 +146,34 @@ int bench(const BenchOptions& o) {
       median, o.repeats, o.frames, median / s.simulation.substeps, steps_per_s * double(particles));
   return 0;
 }
+
+}  // namespace
+
+void add_bench_command(CLI::App& parent) {
+  const auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = parent.add_subcommand("bench", "time the step loop");
+  cmd->add_option("--scene", o->scene, "scene to time (default: report, the report's model)");
+  cmd->add_option("--grid", o->grid, "grid size N (N x N particles)")->check(CLI::Range(2, 4096));
+  cmd->add_option("--solver", o->solver, "solver name");
+  cmd->add_option("--frames", o->frames, "timed frames per repeat")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--substeps", o->substeps,
+                  "substeps per frame (default: the scene's, scaled with the grid)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--compare", o->compare,
+                "run every solver to t = 1 s against a small-step reference and print a table");
+  cmd->add_flag("--scaling", o->scaling,
+                "the peer scene at growing grids with each large-step solver, and the "
+                "fitted exponent of ms/frame against the particles");
+  cmd->add_option("--grids", o->grids, "grids for --scaling (default 64,128,256)")
+      ->delimiter(',')
+      ->check(CLI::Range(4, 2048));
+  cmd->add_option("--repeats", o->repeats, "repeats (the median is printed)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--set,-s", o->sets,
+                  "override a scene key: key.path=value (e.g. collision.self=true)");
+  run_on_parse(*cmd, [o] { return bench(*o); });
+}
+
 }  // namespace drape::cli

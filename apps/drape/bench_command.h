@@ -4,6 +4,7 @@
 
 #include <drape/drape.h>
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,8 @@ struct BenchOptions {
   std::vector<int> grids{64, 128, 256};  // --grids, for --scaling
   std::vector<std::string> sets;         // --set overrides, applied after the options above
 };
-int bench(const BenchOptions& o);
+// Adds `bench` and its options to `parent` (command.h).
+void add_bench_command(CLI::App& parent);
 // `--scaling` (apps/drape/bench_scaling.cpp).
 int bench_scaling(const BenchOptions& o);
 

@@ -2,7 +2,8 @@
 
 #include <drape/drape.h>
 
-#include "lab_command.h"
+#include "command.h"
+#include "output_folder.h"
 #include "progress.h"
 
 #include <fmt/format.h>
@@ -14,6 +15,12 @@ namespace fs = std::filesystem;
 namespace drape::cli {
 
 namespace {
+
+struct ExportOptions {
+  std::string dir;
+  std::string formats;  // "glb", "pc2,mdd", ...
+  bool force = false;
+};
 
 std::vector<CacheFormat> formats_of(const std::vector<std::string>& names) {
   std::vector<CacheFormat> out;
@@ -85,18 +92,6 @@ void check_cache_sizes(const Settings& settings, std::size_t particles, int fram
                             particles, std::int64_t(samples), bytes / double(1u << 30)));
 }
 
-CLI::App* add_export(CLI::App& app, ExportOptions& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "export",
-      "convert a finished run folder's OBJ frames to PC2, MDD, glTF (.glb) or USD "
-      "(.usda), without simulating again");
-  cmd->add_option("dir", o.dir, "the run's output folder")->required();
-  cmd->add_option("--format", o.formats, "formats, comma-separated: pc2, mdd, glb, usda")
-      ->required();
-  cmd->add_flag("--force,-f", o.force, "replace caches written earlier");
-  return cmd;
-}
-
 double ground_half_size(const std::vector<Vec3>& positions) {
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
   for (const Vec3& p : positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -104,24 +99,6 @@ double ground_half_size(const std::vector<Vec3>& positions) {
 }
 
 namespace {
-
-// The folder's frame_NNNN.obj numbers, sorted.
-std::vector<int> obj_frames(const fs::path& dir) {
-  std::vector<int> frames;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (const int f = frame_number(entry.path().filename().string(), ".obj");
-        f >= 0 && entry.is_regular_file(ec))
-      frames.push_back(f);
-  std::sort(frames.begin(), frames.end());
-  if (frames.empty())
-    throw Error(ErrorKind::kInput, fmt::format("{}: no frame_NNNN.obj files to export (was the "
-                                               "run made without \"obj\" in output.formats?)",
-                                               dir.string()));
-  return frames;
-}
-
-}  // namespace
 
 int export_run(const ExportOptions& o) {
   const fs::path dir(o.dir);
@@ -146,6 +123,10 @@ int export_run(const ExportOptions& o) {
                   fmt::format("{}: exists; pass --force to replace it", file.string()));
   }
   const std::vector<int> frames = obj_frames(dir);
+  if (frames.empty())
+    throw Error(ErrorKind::kInput, fmt::format("{}: no frame_NNNN.obj files to export (was the "
+                                               "run made without \"obj\" in output.formats?)",
+                                               dir.string()));
   std::vector<Vec3> positions;
   std::vector<std::int32_t> triangles;
   read_obj_frame((dir / frame_file_name(frames.front())).string(), positions, triangles);
@@ -165,6 +146,21 @@ int export_run(const ExportOptions& o) {
   progress.finish();
   for (const std::string& path : writer.finish()) fmt::print("  wrote:           {}\n", path);
   return 0;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& parent) {
+  const auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "export",
+      "convert a finished run folder's OBJ frames to PC2, MDD, glTF (.glb) or USD "
+      "(.usda), without simulating again");
+  cmd->add_option("dir", o->dir, "the run's output folder")->required();
+  cmd->add_option("--format", o->formats, "formats, comma-separated: pc2, mdd, glb, usda")
+      ->required();
+  cmd->add_flag("--force,-f", o->force, "replace caches written earlier");
+  run_on_parse(*cmd, [o] { return export_run(*o); });
 }
 
 }  // namespace drape::cli

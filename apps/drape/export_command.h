@@ -42,12 +42,7 @@ double ground_half_size(const std::vector<Vec3>& positions);
 // Refuses (Error(kInput), at output.formats) a .glb over its 4 GiB limit before a run starts.
 void check_cache_sizes(const Settings& settings, std::size_t particles, int frames);
 
-struct ExportOptions {
-  std::string dir;
-  std::string formats;  // "glb", "pc2,mdd", ...
-  bool force = false;
-};
-CLI::App* add_export(CLI::App& app, ExportOptions& o);
-int export_run(const ExportOptions& o);
+// Adds `export` and its options to `parent` (command.h).
+void add_export_command(CLI::App& parent);
 
 }  // namespace drape::cli

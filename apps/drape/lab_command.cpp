@@ -1,23 +1,45 @@
+// `drape lab`: the cantilever and Cusick drape tests on a library material, and the
+// registration of all three tests (`lab validate` runs in validate_command.cpp).
 #include "lab_command.h"
+
+#include "command.h"
+#include "output_folder.h"
+#include "validate_command.h"
 
 #include <drape/drape.h>
 
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace drape::cli {
 
 namespace {
 
-std::vector<Override> overrides_of(const std::vector<std::string>& sets) {
-  std::vector<Override> out;
-  for (const std::string& s : sets) out.push_back(parse_override(s));
-  return out;
-}
+struct CantileverOptions {
+  std::string material;
+  std::string direction = "warp";
+  int segments = 40;
+  std::vector<std::string> sets;
+};
+
+struct DrapeOptions {
+  std::string material;
+  double edge = 0.0075;             // m, mesh spacing
+  double ramp = DrapeSetup{}.ramp;  // periods over which gravity grows (DrapeSetup::ramp)
+  std::string out;
+  bool force = false;
+  std::vector<std::string> sets;
+  std::uint64_t seed = 0;  // the specimen's waviness (DrapeSetup::seed), 0 = flat
+  int seeds = 0;           // > 0: seeds 1 .. seeds, with mean and spread
+};
 
 void print_material(const MaterialSettings& m) {
   fmt::print("material {}: {}\n  source: {}\n", m.name, m.description, m.source);
@@ -27,30 +49,13 @@ void print_material(const MaterialSettings& m) {
       m.density, m.stretch_warp, m.stretch_weft, m.shear, m.bend_warp, m.bend_weft, m.friction);
 }
 
-}  // namespace
-
-int list_materials() {
-  fmt::print("{:<16} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6}  {}\n", "name", "kg/m^2", "S warp",
-             "S weft", "B warp", "B weft", "c cm", "description");
-  for (const MaterialSettings& m : material_library()) {
-    const double c = std::cbrt(m.bend_warp / (m.density * 9.81));
-    fmt::print("{:<16} {:>8.3f} {:>9.4g} {:>9.4g} {:>9.3g} {:>9.3g} {:>6.2f}  {}\n", m.name,
-               m.density, m.stretch_warp, m.stretch_weft, m.bend_warp, m.bend_weft, 100.0 * c,
-               m.description);
-  }
-  fmt::print(
-      "S: stretch modulus (N/m); B: bending rigidity (N*m); c = (B / (rho g))^(1/3), the "
-      "warp bending length\n");
-  return 0;
-}
-
 int lab_cantilever(const CantileverOptions& o) {
   CantileverSetup setup;
   setup.material = o.material;
   setup.weft = o.direction == "weft";
   setup.bias = o.direction == "bias";
   setup.segments = o.segments;
-  setup.overrides = overrides_of(o.sets);
+  setup.overrides = parse_overrides(o.sets);
   const CantileverResult r = cantilever_test(setup);
   const Settings& s = r.scene;
   fmt::print("ASTM D1388 cantilever, {} direction, strip {} mm wide\n", o.direction,
@@ -70,8 +75,6 @@ int lab_cantilever(const CantileverOptions& o) {
              r.rigidity / r.material_rigidity);
   return 0;
 }
-
-namespace {
 
 // Sample mean and standard deviation.
 std::pair<double, double> mean_spread(const std::vector<double>& v) {
@@ -107,14 +110,12 @@ DrapeResult drape_over_seeds(DrapeSetup setup, int seeds) {
   return first;
 }
 
-}  // namespace
-
 int lab_drape(const DrapeOptions& o) {
   DrapeSetup setup;
   setup.material = o.material;
   setup.edge = o.edge;
   setup.ramp = o.ramp;
-  setup.overrides = overrides_of(o.sets);
+  setup.overrides = parse_overrides(o.sets);
   setup.seed = o.seed;
   // Check the scene (and the material name) before anything is written.
   (void)load_scene_text(drape_scene(setup), "<lab drape>", "lab-drape", "", setup.overrides);
@@ -148,6 +149,83 @@ int lab_drape(const DrapeOptions& o) {
   write_obj(obj, r.model, r.state);
   fmt::print("wrote {} (top view, {:.2g} mm pixels) and {}\n", png, r.pixel * 1e3, obj);
   return 0;
+}
+
+constexpr const char* kRampHelp =
+    "periods of the overhang's first bending mode over which gravity grows to g before the "
+    "specimen settles (default 30; 0 drops it)";
+
+void add_cantilever(CLI::App& lab) {
+  const auto o = std::make_shared<CantileverOptions>();
+  CLI::App* cmd = lab.add_subcommand("cantilever", "ASTM D1388 cantilever bending test");
+  cmd->add_option("material", o->material, "library material")->required();
+  cmd->add_option("--direction", o->direction,
+                  "strip direction: warp, weft, or bias (45 degrees to both, and to the grid)")
+      ->check(CLI::IsMember({"warp", "weft", "bias"}));
+  cmd->add_option("--segments", o->segments, "elements along the overhang")
+      ->check(CLI::Range(4, 2000));
+  cmd->add_option("--set,-s", o->sets, "override a key of the generated scene: key.path=value");
+  run_on_parse(*cmd, [o] { return lab_cantilever(*o); });
+}
+
+void add_drape(CLI::App& lab) {
+  const auto o = std::make_shared<DrapeOptions>();
+  CLI::App* cmd = lab.add_subcommand("drape", "Cusick drape test (BS 5058, ISO 9073-9)");
+  cmd->add_option("material", o->material, "library material")->required();
+  cmd->add_option("--edge", o->edge, "mesh spacing in metres (default 0.0075)")
+      ->check(CLI::Range(0.001, 0.05));
+  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--out,-o", o->out,
+                  "folder for the shadow PNG and final OBJ (default out/lab-drape-MATERIAL)");
+  cmd->add_flag("--force,-f", o->force,
+                fmt::format("replace the test's outputs in a non-empty folder ({}), "
+                            "nothing else",
+                            output_list(kLabDrapeOutputs)));
+  cmd->add_option("--set,-s", o->sets, "override a key of the generated scene: key.path=value");
+  cmd->add_option("--seed", o->seed,
+                  "seed of the specimen's waviness, 0 = flat (default 0; README, lab drape)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seeds", o->seeds,
+                  "run seeds 1..N and print DC and nodes per seed with their mean and spread")
+      ->check(CLI::Range(1, 1000))
+      ->excludes("--seed");
+  run_on_parse(*cmd, [o] { return lab_drape(*o); });
+}
+
+// `lab validate`: the drape test against the published sets.
+void add_validate(CLI::App& lab) {
+  const auto o = std::make_shared<ValidateOptions>();
+  CLI::App* cmd = lab.add_subcommand(
+      "validate", "the Cusick test on published fabrics (materials/validation/), against their DC");
+  cmd->add_option("files", o->files,
+                  "validation set files (default: the built-in materials/validation/*.toml)");
+  cmd->add_option("--seeds", o->seeds, "seeds 1..N per fabric (default 3)")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--edge", o->edge, "mesh spacing in metres (default 0.0075)")
+      ->check(CLI::Range(0.001, 0.05));
+  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--set,-s", o->sets,
+                  "override a key of every generated scene, after the fabric's values");
+  cmd->add_option("--only", o->only, "run only the fabrics whose name or set name contains NAME");
+  cmd->add_option("--jobs,-j", o->jobs, "cases run side by side (default: the hardware threads)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--out,-o", o->out,
+                  "folder for validation.csv and .png (default out/lab-validate)");
+  cmd->add_flag(
+      "--force,-f", o->force,
+      fmt::format("replace the command's outputs in a non-empty folder ({}), nothing else",
+                  output_list(kLabValidateOutputs)));
+  run_on_parse(*cmd, [o] { return lab_validate(*o); });
+}
+
+}  // namespace
+
+void add_lab_command(CLI::App& parent) {
+  CLI::App* lab = parent.add_subcommand("lab", "the textile lab's standard fabric tests");
+  lab->require_subcommand(1);
+  add_cantilever(*lab);
+  add_drape(*lab);
+  add_validate(*lab);
 }
 
 }  // namespace drape::cli

@@ -2,7 +2,8 @@
 // cloth drawn by the headless renderer, one camera for a whole run, and ffmpeg for the video.
 #include "render_command.h"
 
-#include "lab_command.h"
+#include "command.h"
+#include "output_folder.h"
 #include "progress.h"
 
 #include <drape/drape.h>
@@ -10,7 +11,6 @@
 #include <fmt/format.h>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -21,6 +21,13 @@ namespace fs = std::filesystem;
 namespace drape::cli {
 
 namespace {
+
+struct RenderOptions {
+  std::string dir;            // a finished `drape run` folder
+  bool force = false;         // replace earlier pictures
+  bool video = true;          // also an MP4 when ffmpeg is there
+  int width = 0, height = 0;  // 0: the scene's [render] size
+};
 
 // A camera for the whole run: fitted to the cloth at rest and the colliders at t = 0, so that
 // the video does not move with the cloth.
@@ -107,6 +114,8 @@ void write_preview(const Settings& settings, const Simulation& sim, const fs::pa
   }
 }
 
+namespace {
+
 int render_folder(const RenderOptions& o) {
   const fs::path dir(o.dir);
   std::error_code ec;
@@ -123,13 +132,7 @@ int render_folder(const RenderOptions& o) {
   Settings settings = load_scene(record.scene, sets);
   if (o.width > 0) settings.render.width = o.width;
   if (o.height > 0) settings.render.height = o.height;
-  // The frames in the folder, listed (not every number up to run.toml's `frames` tried).
-  std::vector<int> frames;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (const int f = frame_number(entry.path().filename().string(), ".obj");
-        f >= 0 && entry.is_regular_file(ec))
-      frames.push_back(f);
-  std::sort(frames.begin(), frames.end());
+  const std::vector<int> frames = obj_frames(dir);
   if (frames.empty())
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no frame_NNNN.obj files to render (was the run made with "
@@ -163,6 +166,22 @@ int render_folder(const RenderOptions& o) {
     fmt::print("  video:           {}\n", (dir / "video.mp4").string());
   fmt::print("  pictures:        {}/frame_NNNN.png\n", pictures.string());
   return 0;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& parent) {
+  const auto o = std::make_shared<RenderOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "render", "render a finished run folder's frames to PNG pictures and an MP4 video");
+  cmd->add_option("dir", o->dir, "the run's output folder")->required();
+  cmd->add_flag("--force,-f", o->force, "replace pictures rendered earlier");
+  cmd->add_option("--width", o->width, "picture width (default: [render] width)")
+      ->check(CLI::Range(16, 8192));
+  cmd->add_option("--height", o->height, "picture height (default: [render] height)")
+      ->check(CLI::Range(16, 8192));
+  cmd->add_flag("!--no-video", o->video, "PNG pictures only, no MP4");
+  run_on_parse(*cmd, [o] { return render_folder(*o); });
 }
 
 }  // namespace drape::cli

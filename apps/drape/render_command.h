@@ -4,19 +4,15 @@
 
 #include <drape/render.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 namespace drape::cli {
 
-struct RenderOptions {
-  std::string dir;            // a finished `drape run` folder
-  bool force = false;         // replace earlier pictures
-  bool video = true;          // also an MP4 when ffmpeg is there
-  int width = 0, height = 0;  // 0: the scene's [render] size
-};
-int render_folder(const RenderOptions& o);
+// Adds `render` and its options to `parent` (command.h).
+void add_render_command(CLI::App& parent);
 
 // Renders frames of a running simulation into DIR/render/frame_NNNN.png with one camera.
 class FrameRenderer {

@@ -6,8 +6,9 @@
 
 #include <drape/drape.h>
 
+#include "command.h"
 #include "export_command.h"
-#include "lab_command.h"
+#include "output_folder.h"
 #include "progress.h"
 #include "render_command.h"
 
@@ -16,32 +17,27 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
 namespace drape::cli {
 
-constexpr int kExitInput = 2, kExitIo = 3, kExitBlowUp = 4;
-
-int exit_code(ErrorKind kind) {
-  switch (kind) {
-    case ErrorKind::kInput:
-      return kExitInput;
-    case ErrorKind::kIo:
-      return kExitIo;
-    case ErrorKind::kBlowUp:
-      return kExitBlowUp;
-  }
-  return 1;
-}
-
-std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
-  std::vector<Override> out;
-  for (const std::string& s : sets) out.push_back(parse_override(s));
-  return out;
-}
-
 namespace {
+
+struct RunOptions {
+  std::string scene = kDefaultScene;
+  std::string out;
+  int frames = 0;
+  std::vector<std::string> sets;
+  bool force = false;
+  bool quiet = false;
+  bool render = false;        // every written frame as a picture, and a video
+  int checkpoint_every = 30;  // frames between checkpoints, 0 = none
+  std::string resume;         // a run folder to continue
+  std::string formats;        // --format: "obj,pc2,glb" (becomes --set output.formats=...)
+};
 
 constexpr const char* kCheckpoint = "checkpoint.bin";
 
@@ -280,8 +276,6 @@ int resume(const RunOptions& o) {
   return finish_run(as_run, settings, sim, writer, sim.frame() + 1, record.frames, dir, identity);
 }
 
-}  // namespace
-
 int run(const RunOptions& given) {
   RunOptions o = given;
   if (!o.formats.empty()) o.sets.push_back("output.formats=" + o.formats);  // kept in run.toml
@@ -303,6 +297,35 @@ int run(const RunOptions& given) {
   const std::string identity =
       run_identity(settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string(), o.sets);
   return finish_run(o, settings, sim, writer, 1, frames, dir, identity);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& parent) {
+  const auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = parent.add_subcommand("run", "run a scene and write OBJ frames and stats.csv");
+  cmd->add_option("scene", o->scene, "scene file or built-in name (default: drape)");
+  cmd->add_option("--out,-o", o->out, "output folder (default: [output] dir or out/<scene>)");
+  cmd->add_option("--frames,-n", o->frames, "number of frames (default: duration x fps)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--set,-s", o->sets, "override a scene key: key.path=value (repeatable)");
+  cmd->add_flag("--force,-f", o->force,
+                fmt::format("replace drape's outputs in a non-empty folder ({}), nothing else",
+                            output_list(kRunOutputs)));
+  cmd->add_flag("--quiet,-q", o->quiet, "no progress bar and no summary");
+  cmd->add_flag("--render,-r", o->render,
+                "also render every written frame to render/frame_NNNN.png and, with "
+                "ffmpeg, video.mp4");
+  cmd->add_option("--checkpoint-every", o->checkpoint_every,
+                  "write checkpoint.bin every K frames, for --resume (0: never; default 30)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--format", o->formats,
+                  "formats to write, comma-separated: obj, pc2, mdd, glb, usda (default: "
+                  "[output] formats, or obj)");
+  cmd->add_option("--resume", o->resume,
+                  "continue the killed run in DIR from its last checkpoint (nothing else may "
+                  "be given)");
+  run_on_parse(*cmd, [o] { return run(*o); });
 }
 
 }  // namespace drape::cli

@@ -2,15 +2,24 @@
 // hands its arguments to the interpreter the module was built for, unchanged (--help too).
 #include "sweep_command.h"
 
+#include "command.h"
+
 #include <fmt/format.h>
 #include <unistd.h>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 namespace drape::cli {
 
+namespace {
+
+// Replaces this process with `DRAPE_PYTHON_EXECUTABLE -m drape.sweep ARGS...`, the package's
+// folder (the build tree's, else the installed one) first on PYTHONPATH; returns only on
+// failure, with the error printed.
 int sweep(const std::vector<std::string>& args) {
 #if defined(DRAPE_PYTHON_EXECUTABLE)
   namespace fs = std::filesystem;
@@ -37,6 +46,18 @@ int sweep(const std::vector<std::string>& args) {
              "sweeps need it\n");
   return 2;
 #endif
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& parent) {
+  CLI::App* cmd = parent.add_subcommand("sweep",
+                                        "run a sweep file's cases on Dask (python3 -m "
+                                        "drape.sweep; see its --help)");
+  cmd->prefix_command();
+  cmd->allow_extras();
+  cmd->set_help_flag();
+  run_on_parse(*cmd, [cmd] { return sweep(cmd->remaining()); });
 }
 
 }  // namespace drape::cli

@@ -1,14 +1,12 @@
 // `drape sweep` (apps/drape/sweep_command.cpp): the Python sweep runner, drape.sweep.
 #pragma once
 
-#include <string>
-#include <vector>
+#include <CLI/CLI.hpp>
 
 namespace drape::cli {
 
-// Replaces this process with `DRAPE_PYTHON_EXECUTABLE -m drape.sweep ARGS...`, the package's
-// folder (the build tree's, else the installed one) first on PYTHONPATH; returns only on
-// failure, with the error printed.
-int sweep(const std::vector<std::string>& args);
+// Adds `sweep` to `parent` (command.h): every argument after it, --help too, goes to
+// `DRAPE_PYTHON_EXECUTABLE -m drape.sweep ARGS...`.
+void add_sweep_command(CLI::App& parent);
 
 }  // namespace drape::cli

@@ -3,8 +3,8 @@
 // validation.png.
 #include "validate_command.h"
 
-#include "lab_command.h"
-#include "run_command.h"
+#include "command.h"
+#include "output_folder.h"
 
 #include <drape/drape.h>
 
@@ -239,8 +239,7 @@ void report(const std::vector<ValidationSet>& sets, const std::vector<Row>& rows
 int lab_validate(const ValidateOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<ValidationSet> sets = load_sets(o);
-  std::vector<Override> extra;
-  for (const std::string& s : o.sets) extra.push_back(parse_override(s));
+  const std::vector<Override> extra = parse_overrides(o.sets);
   std::vector<Row> rows = select_rows(sets, o, extra);
   const std::filesystem::path dir = o.out.empty() ? "out/lab-validate" : o.out;
   prepare_output(dir, o.force, kLabValidateOutputs);

@@ -1,5 +1,5 @@
 // `drape lab validate` (apps/drape/validate_command.cpp): the Cusick test against published
-// measurements, and its plot (validate_plot.cpp).
+// measurements, and its plot (validate_plot.cpp); lab_command.cpp registers it.
 #pragma once
 
 #include <drape/lab.h>
@@ -9,8 +9,6 @@
 #include <vector>
 
 namespace drape::cli {
-
-inline const std::vector<std::string> kLabValidateOutputs = {"validation.csv", "validation.png"};
 
 struct ValidateOptions {
   std::vector<std::string> files;   // set files; empty: the built-in materials/validation/ sets

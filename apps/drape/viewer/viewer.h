@@ -1,4 +1,5 @@
-// `drape view`: the interactive viewer (apps/drape/viewer/viewer.cpp).
+// `drape view`: the interactive viewer (apps/drape/viewer/viewer.cpp), which
+// view_command.cpp registers.
 #pragma once
 
 #include <string>

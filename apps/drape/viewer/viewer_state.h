@@ -1,6 +1,6 @@
 // The viewer's state, shared by its three parts: the window loop (viewer.cpp), mouse, keys and
 // scripted input (viewer_input.cpp) and the Dear ImGui panels (viewer_panels.cpp). Private to
-// `drape view`; main.cpp sees only viewer.h.
+// `drape view`; view_command.cpp sees only viewer.h.
 #pragma once
 
 #include "viewer.h"

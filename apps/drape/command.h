@@ -1,0 +1,28 @@
+// What the commands share (apps/drape/command.cpp): how each runs once parsed, the exit status
+// of an error, and the --set overrides. Every command's file offers one registration function,
+// add_X_command(CLI::App& parent), that creates its subcommand on `parent`, owns its options
+// (held by the subcommand's callback) and runs the command through run_on_parse; main.cpp is
+// the list of those functions.
+#pragma once
+
+#include <drape/error.h>
+#include <drape/scene.h>
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace drape::cli {
+
+// Makes `command` the callback of `sub`: CLI11 calls it from CLI::App::parse once everything
+// is parsed and checked. A non-zero exit status leaves parse as CLI::RuntimeError(status),
+// which main returns; an error the command does not handle itself (drape::Error) leaves parse
+// as it is, for main to print.
+void run_on_parse(CLI::App& sub, std::function<int()> command);
+
+// The exit status of an error: 2 bad input, 3 input/output, 4 blow-up.
+int exit_code(ErrorKind kind);
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
+
+}  // namespace drape::cli
