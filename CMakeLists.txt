@@ -76,6 +76,7 @@ add_library(drape
   src/output/cache_mdd.cpp
   src/output/cache_glb.cpp
   src/output/cache_usda.cpp
+  src/output/cache_colliders.cpp
   src/output/png.cpp
   src/output/run_record.cpp
   src/model/model.cpp

@@ -93,9 +93,10 @@ int bench_compare(const BenchOptions& o) {
       sum += d * d;
       worst = std::max(worst, d);
     }
-    const std::string its = c.solver == "implicit-euler"
-                                ? fmt::format("CG {}/step", r.stats.solver_iterations / c.substeps)
-                                : std::to_string(c.iterations);
+    const std::string its =
+        find_solver(c.solver)->iterations == SolverIterations::kConjugateGradient
+            ? fmt::format("CG {}/step", r.stats.solver_iterations / c.substeps)
+            : std::to_string(c.iterations);
     fmt::print("| {} | {:.3g} | {} | {} | {:.1f} | {:.4f} | {:.2f} | {:.1f} |\n", c.solver,
                s.simulation.dt(), c.substeps, its, r.ms_per_frame, r.stats.max_strain,
                1e3 * std::sqrt(sum / double(n)), 1e3 * worst);

@@ -79,7 +79,7 @@ ScalingRow scaling_run(const BenchOptions& o, int n, const ScalingCase& c) {
   ScalingRow row;
   row.grid = n;
   Simulation sim(load_scene("peer", sets));
-  const int substeps = sim.settings().simulation.substeps;
+  const int substeps = sim.resolved().substeps;
   row.particles = sim.model().particle_count;
   long long iterations = 0;
   double ms = 0.0;
@@ -102,8 +102,10 @@ ScalingRow scaling_run(const BenchOptions& o, int n, const ScalingCase& c) {
   // The iterative solvers' mean iterations a step (CG, or the projective solver's, which
   // stops early when converged); XPBD's sweeps are fixed.
   const long long mean = iterations / std::max(1LL, (long long)o.frames * substeps);
-  row.steps = c.solver == "implicit-euler" ? fmt::format("{} x CG {}", substeps, mean)
-              : c.solver == "projective"
+  const SolverIterations counts = find_solver(sim.settings().simulation.solver)->iterations;
+  row.steps = counts == SolverIterations::kConjugateGradient
+                  ? fmt::format("{} x CG {}", substeps, mean)
+              : counts == SolverIterations::kLocalGlobal
                   ? fmt::format("{} x {}", substeps, mean)
                   : fmt::format("{} x {}", substeps, sim.settings().simulation.iterations);
   row.peak_mib = peak_mib();

@@ -29,43 +29,7 @@ std::vector<CacheFormat> formats_of(const std::vector<std::string>& names) {
   return out;
 }
 
-// A square of side 2 * half centred under `point`, in the plane of `normal`, facing it.
-CacheMesh ground(const Vec3& point, const Vec3& normal, double half, const std::string& name) {
-  const Vec3 n = normal.normalized();
-  const Vec3 any = std::abs(n.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-  const Vec3 a = n.cross(any).normalized() * half, b = n.cross(a).normalized() * half;
-  CacheMesh m;
-  m.name = name;
-  const Vec3 corners[4] = {point - a - b, point + a - b, point + a + b, point - a + b};
-  for (const Vec3& c : corners)
-    m.positions.insert(m.positions.end(), {float(c.x()), float(c.y()), float(c.z())});
-  // Counter-clockwise seen from the side the normal points to: (a x b) . n > 0 for this order.
-  const bool ccw = a.cross(b).dot(n) > 0.0;
-  m.triangles = ccw ? std::vector<std::int32_t>{0, 1, 2, 0, 2, 3}
-                    : std::vector<std::int32_t>{0, 2, 1, 0, 3, 2};
-  return m;
-}
-
 }  // namespace
-
-CacheColliders::CacheColliders(const Settings& settings, double ground_half_size)
-    : geometry_(settings), half_size_(ground_half_size) {}
-
-const std::vector<CacheMesh>& CacheColliders::at(double t) {
-  scene_.solids.clear();
-  scene_.planes.clear();
-  geometry_.add_to(scene_, t);
-  meshes_.resize(scene_.solids.size() + scene_.planes.size());
-  for (std::size_t i = 0; i < scene_.solids.size(); ++i) {
-    meshes_[i].name = fmt::format("collider_{}", i);
-    meshes_[i].positions = scene_.solids[i].positions;
-    meshes_[i].triangles = scene_.solids[i].triangles;
-  }
-  for (std::size_t i = 0; i < scene_.planes.size(); ++i)
-    meshes_[scene_.solids.size() + i] = ground(scene_.planes[i].point, scene_.planes[i].normal,
-                                               half_size_, fmt::format("ground_{}", i));
-  return meshes_;
-}
 
 RunCaches::RunCaches(const Settings& settings, const fs::path& dir, double half_size)
     : writer(dir.string(), formats_of(settings.output.caches),
@@ -90,12 +54,6 @@ void check_cache_sizes(const Settings& settings, std::size_t particles, int fram
                             "{:.3g} GiB, past the format's 4 GiB limit (a 32-bit length); use "
                             "pc2, mdd or usda for it, or raise output.every",
                             particles, std::int64_t(samples), bytes / double(1u << 30)));
-}
-
-double ground_half_size(const std::vector<Vec3>& positions) {
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
-  for (const Vec3& p : positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  return positions.empty() ? 1.0 : std::max(0.5, (hi - lo).maxCoeff());
 }
 
 namespace {

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <drape/cache.h>
-#include <drape/render.h>
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -13,20 +12,6 @@
 #include <vector>
 
 namespace drape::cli {
-
-// The colliders as meshes for the caches, posed at a time: solids as tessellated for pictures,
-// each plane as a square ground twice the cloth's size.
-class CacheColliders {
- public:
-  CacheColliders(const Settings& settings, double ground_half_size);
-  const std::vector<CacheMesh>& at(double t);
-
- private:
-  ColliderGeometry geometry_;
-  double half_size_;
-  RenderScene scene_;
-  std::vector<CacheMesh> meshes_;
-};
 
 // The run's caches ([output] formats besides obj) with their colliders, or null when none.
 struct RunCaches {
@@ -37,8 +22,6 @@ struct RunCaches {
 std::unique_ptr<RunCaches> make_run_caches(const Settings& settings,
                                            const std::filesystem::path& dir,
                                            double ground_half_size);
-// Half the side of a plane's ground square: the extent of the cloth, at least 0.5 m.
-double ground_half_size(const std::vector<Vec3>& positions);
 // Refuses (Error(kInput), at output.formats) a .glb over its 4 GiB limit before a run starts.
 void check_cache_sizes(const Settings& settings, std::size_t particles, int frames);
 

@@ -106,7 +106,7 @@ int info(const InfoOptions& o) {
   fmt::print("triangles:   {}\n", m.triangles.size() / 3);
   fmt::print("mass:        {:.6g} kg ({} kg/m^2)\n", m.total_mass, s.material.density);
   fmt::print("solver:      {}, dt = {:.6g} s ({} fps x {} substeps{})\n", s.simulation.solver,
-             sim.dt(), s.simulation.fps, sim.settings().simulation.substeps,
+             sim.dt(), s.simulation.fps, sim.resolved().substeps,
              s.simulation.auto_substeps() ? ", chosen by the solver: substeps = \"auto\"" : "");
   fmt::print("frames:      {} ({} s)\n", s.simulation.frame_count(), s.simulation.duration);
   fmt::print("pinned:      {} particles\n", sim.kinematics().pinned.size());

@@ -167,7 +167,7 @@ void warn_unconverged(const Simulation& sim, const FrameStats& stats, int frame)
              "simulation.substeps={}) or use a softer stretch. stats.csv's solver_converged "
              "column marks each such frame with 0.\n",
              frame, s.solver, s.cg_max_iterations, s.cg_tolerance, stats.solver_residual,
-             4 * s.cg_max_iterations, 2 * std::max(1, s.substeps));
+             4 * s.cg_max_iterations, 2 * sim.resolved().substeps);
 }
 
 // Frames first .. frames, a checkpoint after every `every`-th (once the frame is written).

@@ -3,6 +3,7 @@
 // is assembled from the spool at the end, when the frame count and the final topology are known.
 #pragma once
 
+#include <drape/collider_meshes.h>
 #include <drape/model.h>
 #include <drape/state.h>
 
@@ -29,6 +30,25 @@ struct CacheMesh {
   std::vector<float> positions;         // 3 per vertex
   std::vector<std::int32_t> triangles;  // 3 per triangle, counter-clockwise seen from outside
 };
+
+// The colliders as the caches show them, posed at a time: each solid as its shape tessellates
+// it, each plane as a square ground of side 2 * ground_half_size, facing its normal. Throws
+// Error(kInput) for a collider mesh that cannot be read.
+class CacheColliders {
+ public:
+  CacheColliders(const Settings& settings, double ground_half_size);
+  const std::vector<CacheMesh>& at(double t);  // "collider_<k>", then "ground_<k>"
+
+ private:
+  ColliderMeshes meshes_;
+  double half_size_;
+  std::vector<ColliderMesh> solids_;
+  std::vector<ColliderPlane> planes_;
+  std::vector<CacheMesh> out_;
+};
+
+// Half the side of a plane's ground square: the extent of the cloth, at least 0.5 m.
+double ground_half_size(const std::vector<Vec3>& positions);
 
 namespace detail {
 class CacheSpool;

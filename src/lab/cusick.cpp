@@ -10,8 +10,8 @@
 #include <drape/lab.h>
 #include <drape/simulation.h>
 
-#include "scene/material_library.h"
 #include "lab/lab_scene.h"
+#include "scene/material_library.h"
 
 #include <fmt/format.h>
 #include <algorithm>

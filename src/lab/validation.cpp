@@ -5,8 +5,8 @@
 #include <drape/lab.h>
 
 #include "io/assets.h"
-#include "scene/scene_sections.h"
 #include "io/toml_reader.h"
+#include "scene/scene_sections.h"
 
 #include <fmt/format.h>
 #include <algorithm>

@@ -13,9 +13,9 @@
 // breaks. The triangle mesh stays a manifold with boundary: a vertex gets one copy per fan group.
 #pragma once
 
+#include <drape/frame_data.h>
 #include <drape/model.h>
 #include <drape/state.h>
-#include <drape/frame_data.h>
 
 #include <cstdint>
 #include <vector>

@@ -59,9 +59,10 @@ void Viewer::solver_panel() {
   }
   // 0 is "auto": the solver's own step (solvers/step_choice.cpp), shown below as dt.
   dirty_ |= ImGui::SliderInt("substeps (0 = auto)", &edited_.simulation.substeps, 0, 400);
-  if (edited_.simulation.solver == "xpbd")
+  if (const SolverTraits* t = find_solver(edited_.simulation.solver);
+      t != nullptr && t->iterations == SolverIterations::kSweeps)
     dirty_ |= ImGui::SliderInt("iterations", &edited_.simulation.iterations, 1, 50);
-  ImGui::Text("dt = %.3g s (%d substeps)", sim_->dt(), sim_->settings().simulation.substeps);
+  ImGui::Text("dt = %.3g s (%d substeps)", sim_->dt(), sim_->resolved().substeps);
 }
 
 void Viewer::material_panel() {
