@@ -14,7 +14,7 @@ if(PkgConfig_FOUND)
 endif()
 if(BULLET_FOUND)
   add_executable(drape_peer_bench peer_bullet.cpp)
-  target_link_libraries(drape_peer_bench PRIVATE drape::drape PkgConfig::BULLET)
+  target_link_libraries(drape_peer_bench PRIVATE drape::drape fmt::fmt PkgConfig::BULLET)
   if(TARGET drape_tests)  # the suite's smoke test of it (tests/cli_test.cpp)
     target_compile_definitions(drape_tests PRIVATE
                                DRAPE_PEER_BENCH="$<TARGET_FILE:drape_peer_bench>")

@@ -16,6 +16,7 @@
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
 #include <btBulletDynamicsCommon.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
@@ -150,47 +151,23 @@ struct DrapeSettings {
 
 int g_threads = 0;  // --threads: drape's worker threads (0 = all cores)
 
-std::string scene(int n, const DrapeSettings& d, double seconds) {
+// The peer scene (scenes/peer.toml, the geometry Bullet's world is built with above) at grid n
+// with the row's solver settings.
+drape::Settings scene(int n, const DrapeSettings& d, double seconds) {
   const bool is_projective = !std::strcmp(d.solver, "projective");  // iterations: its own
-  char text[2048];
-  std::snprintf(text, sizeof text, R"(
-[simulation]
-duration = %g
-fps = %d
-substeps = %d
-iterations = %d
-pd_iterations = %d
-solver = "%s"
-tethers = %s
-precision = "%s"
-threads = %d
-cg_tolerance = 1e-3
-[cloth]
-grid = [%d, %d]
-size = [%g, %g]
-center = [0.0, %g, 0.0]
-[material]
-density = %g
-stretch = %s
-shear = 50.0
-bending = "springs"
-bend_spring = 5.0
-damping = 0.05
-drag = 0.1
-[[pin]]
-select = ["corner:top-left", "corner:top-right"]
-[[collider]]
-type = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = %g
-friction = 0.4
-thickness = 0.005
-)",
-                seconds, kFps, d.substeps, is_projective ? 1 : d.iterations,
-                is_projective ? d.iterations : 10, d.solver, d.tethers ? "true" : "false",
-                d.precision, g_threads, n, n, kSize, kSize, kClothHeight, kDensity, d.stretch,
-                kRadius);
-  return text;
+  const auto text = [](auto v) { return fmt::format("{}", v); };
+  return drape::load_scene("peer",
+                           {{"simulation.duration", text(seconds)},
+                            {"simulation.fps", text(kFps)},
+                            {"simulation.substeps", text(d.substeps)},
+                            {"simulation.iterations", text(is_projective ? 1 : d.iterations)},
+                            {"simulation.pd_iterations", text(is_projective ? d.iterations : 10)},
+                            {"simulation.solver", d.solver},
+                            {"simulation.tethers", d.tethers ? "true" : "false"},
+                            {"simulation.precision", d.precision},
+                            {"simulation.threads", text(g_threads)},
+                            {"cloth.grid", fmt::format("[{}, {}]", n, n)},
+                            {"material.stretch", d.stretch}});
 }
 
 Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double seconds) {
@@ -206,7 +183,7 @@ Result run_drape(int n, const DrapeSettings& d, int frames, int repeats, double 
     return r;
   }
   std::vector<double> times;
-  const drape::Settings s = drape::load_scene_text(scene(n, d, seconds), "peer", "peer", "");
+  const drape::Settings s = scene(n, d, seconds);
   for (int rep = 0; rep <= repeats; ++rep) {
     drape::Simulation sim(s);
     const int run = rep == 0 ? std::min(frames, kWarmupFrames) : frames;

@@ -28,7 +28,8 @@ add_executable(drape_tests
   step_choice_test.cpp
   reactions_test.cpp
   lab_seeds_test.cpp
-  validation_test.cpp)
+  validation_test.cpp
+  golden_test.cpp)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_include_directories(drape_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(drape_tests PRIVATE drape::drape drape::lab drape::render GTest::gtest fmt::fmt

@@ -44,6 +44,15 @@ Vec3 centre_of_mass(const Simulation& sim) {
   return sum / mass;
 }
 
+// The cloth's acceleration down the slope (m/s^2): its mean slope speed from t = 0.5 s to
+// t = 1.5 s, once the landing has settled.
+double slide_acceleration(Simulation& sim) {
+  for (int f = 0; f < 30; ++f) sim.advance_frame();  // t = 0.5 s
+  const double v1 = slope_speed(sim), t1 = sim.state().time;
+  for (int f = 0; f < 60; ++f) sim.advance_frame();  // t = 1.5 s
+  return (slope_speed(sim) - v1) / (sim.state().time - t1);
+}
+
 // Substeps and iterations that keep each solver stable on the incline patch.
 std::vector<Override> incline_settings(const std::string& solver, double friction) {
   std::vector<Override> o = {{"simulation.solver", solver},
@@ -60,47 +69,27 @@ TEST(Incline, SlidesAtGSinThetaMinusMuCosTheta) {
   for (const std::string& solver : solver_names()) {
     if (kSanitized && solver == "explicit-euler") continue;  // 1600 substeps: release only
     Simulation sim(load_scene("incline", incline_settings(solver, mu)));
-    for (int f = 0; f < 30; ++f) sim.advance_frame();  // t = 0.5 s
-    const double v1 = slope_speed(sim), t1 = sim.state().time;
-    for (int f = 0; f < 60; ++f) sim.advance_frame();  // t = 1.5 s
-    const double a = (slope_speed(sim) - v1) / (sim.state().time - t1);
-    EXPECT_NEAR(a, expected, 0.03 * expected) << solver;
+    EXPECT_NEAR(slide_acceleration(sim), expected, 0.03 * expected) << solver;
     EXPECT_EQ(sim.stats().collider_penetrations, 0u) << solver;
   }
 }
 
-// Friction inside implicit Euler's solve at its large steps: one step a frame, and its own
-// choice (substeps = "auto"). Linearised about the step's starting slip, the friction was mu J
-// |v_t'| / |v_t|: 1.453 m/s^2 at one step a frame (-3.9 %).
-TEST(Incline, ImplicitEulerSlidesWithinOnePercentAtLargeSteps) {
+// Friction inside the backward Euler solvers' solve at their large steps: one step a frame, and
+// their own choice (substeps = "auto"). Implicit Euler's is exact once its friction is
+// re-evaluated at the end-of-step slip (linearised about the step's starting slip, mu J |v_t'|
+// / |v_t| gave 1.453 m/s^2 at one step a frame, -3.9 %); the projective solver's is in its
+// residual, exact at any step once converged.
+TEST(Incline, BackwardEulerSolversSlideWithinOnePercentAtLargeSteps) {
   const double mu = 0.2, g = 9.81;
   const double expected = g * (std::sin(kTheta) - mu * std::cos(kTheta));
-  for (const char* substeps : {"1", "auto"}) {
-    Simulation sim(load_scene("incline", {{"simulation.solver", "implicit-euler"},
-                                          {"simulation.substeps", substeps},
-                                          {"collider.0.friction", fmt::format("{}", mu)}}));
-    for (int f = 0; f < 30; ++f) sim.advance_frame();
-    const double v1 = slope_speed(sim), t1 = sim.state().time;
-    for (int f = 0; f < 60; ++f) sim.advance_frame();
-    const double a = (slope_speed(sim) - v1) / (sim.state().time - t1);
-    EXPECT_NEAR(a, expected, 0.01 * expected) << substeps << " substeps";
-  }
-}
-
-// The projective solver's friction is in its residual: exact at any step once converged.
-TEST(Incline, ProjectiveSlidesWithinOnePercentAtLargeSteps) {
-  const double mu = 0.2, g = 9.81;
-  const double expected = g * (std::sin(kTheta) - mu * std::cos(kTheta));
-  for (const char* substeps : {"1", "auto"}) {
-    Simulation sim(load_scene("incline", {{"simulation.solver", "projective"},
-                                          {"simulation.substeps", substeps},
-                                          {"collider.0.friction", fmt::format("{}", mu)}}));
-    for (int f = 0; f < 30; ++f) sim.advance_frame();
-    const double v1 = slope_speed(sim), t1 = sim.state().time;
-    for (int f = 0; f < 60; ++f) sim.advance_frame();
-    const double a = (slope_speed(sim) - v1) / (sim.state().time - t1);
-    EXPECT_NEAR(a, expected, 0.01 * expected) << substeps << " substeps";
-  }
+  for (const char* solver : {"implicit-euler", "projective"})
+    for (const char* substeps : {"1", "auto"}) {
+      Simulation sim(load_scene("incline", {{"simulation.solver", solver},
+                                            {"simulation.substeps", substeps},
+                                            {"collider.0.friction", fmt::format("{}", mu)}}));
+      EXPECT_NEAR(slide_acceleration(sim), expected, 0.01 * expected)
+          << solver << ", " << substeps << " substeps";
+    }
 }
 
 TEST(Incline, AboveTanThetaItSticks) {

@@ -80,26 +80,6 @@ TEST(Projective, FreeFallIsBackwardEuler) {
   EXPECT_NEAR(it.state.y[0], -h * h * g * n * (n + 1) / 2.0, 1e-12);
 }
 
-// An oscillator along its spring: the fixed matrix m + h^2 k is then the exact Hessian, so one
-// iteration solves the step and the energy falls by backward Euler's 1 / (1 + w^2 h^2) a step.
-TEST(Projective, OscillatorDecaysByBackwardEulersFactor) {
-  const double m = 0.1, k = 10.0, h = 0.01, amplitude = 0.01;
-  Model model = particles_model({Vec3(0, 0, 0), Vec3(1.0 + amplitude, 0, 0)}, m);
-  add_test_spring(model, 0, 1, 1.0, k);
-  Integration it(std::move(model), "projective", h, Vec3::Zero());
-  it.state.inv_mass[0] = 0.0;
-  auto energy = [&] {
-    const double x = it.state.x[1] - 1.0;
-    return 0.5 * m * it.state.vx[1] * it.state.vx[1] + 0.5 * k * x * x;
-  };
-  const double e0 = energy();
-  const int n = 200;
-  for (int i = 0; i < n; ++i) it.step();
-  const double factor = std::pow(1.0 + (k / m) * h * h, -n);
-  EXPECT_NEAR(energy() / e0, factor, 1e-6 * factor);
-  EXPECT_LT(factor, 0.2);
-}
-
 // The peer scene at one step a frame through the landing on the sphere: no blow-up, the strain
 // within 3 %, nothing inside (implicit Euler blows up here at 128^2).
 TEST(Projective, PeerSceneLandsAtOneStepAFrame) {

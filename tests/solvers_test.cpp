@@ -10,26 +10,32 @@ namespace {
 
 // Backward Euler on x'' = -w^2 x multiplies the energy (1/2)(v^2 + w^2 x^2) by exactly
 // 1 / (1 + w^2 h^2) per step (its amplification matrix is (I - h J)^-1 with J skew in the
-// energy norm), so the amplitude falls by (1 + w^2 h^2)^(-n/2) after n steps.
-TEST(ImplicitEuler, UndampedOscillatorDecaysByTheClosedFormFactor) {
+// energy norm), so the amplitude falls by (1 + w^2 h^2)^(-n/2) after n steps. Both backward
+// Euler solvers: implicit Euler with CG to 1e-14; the projective solver, whose fixed matrix
+// m + h^2 k is the exact Hessian along the spring, so one iteration solves the step.
+TEST(BackwardEuler, UndampedOscillatorDecaysByTheClosedFormFactor) {
   const double m = 0.1, k = 10.0, h = 0.01, amplitude = 0.01;  // w h = 0.1
-  Model model = particles_model({Vec3(0, 0, 0), Vec3(1.0 + amplitude, 0, 0)}, m);
-  add_test_spring(model, 0, 1, 1.0, k);
-  SolverOptions options;
-  options.cg_tolerance = 1e-14;
-  Integration it(std::move(model), "implicit-euler", h, Vec3::Zero(), options);
-  it.state.inv_mass[0] = 0.0;
-  auto energy = [&] {
-    const double x = it.state.x[1] - 1.0;
-    return 0.5 * m * it.state.vx[1] * it.state.vx[1] + 0.5 * k * x * x;
-  };
-  const double e0 = energy();
-  const int n = 200;
-  for (int i = 0; i < n; ++i) it.step();
-  const double factor = std::pow(1.0 + (k / m) * h * h, -n);
-  EXPECT_NEAR(energy() / e0, factor, 1e-9 * factor);
-  EXPECT_NEAR(std::sqrt(energy() / e0), std::pow(1.0 + (k / m) * h * h, -0.5 * n), 1e-9);
-  EXPECT_LT(factor, 0.2);  // the damping is strong enough to be a real check
+  for (const auto& [solver, tolerance] :
+       {std::pair{"implicit-euler", 1e-9}, {"projective", 1e-6}}) {
+    Model model = particles_model({Vec3(0, 0, 0), Vec3(1.0 + amplitude, 0, 0)}, m);
+    add_test_spring(model, 0, 1, 1.0, k);
+    SolverOptions options;
+    options.cg_tolerance = 1e-14;
+    Integration it(std::move(model), solver, h, Vec3::Zero(), options);
+    it.state.inv_mass[0] = 0.0;
+    auto energy = [&] {
+      const double x = it.state.x[1] - 1.0;
+      return 0.5 * m * it.state.vx[1] * it.state.vx[1] + 0.5 * k * x * x;
+    };
+    const double e0 = energy();
+    const int n = 200;
+    for (int i = 0; i < n; ++i) it.step();
+    const double factor = std::pow(1.0 + (k / m) * h * h, -n);
+    EXPECT_NEAR(energy() / e0, factor, tolerance * factor) << solver;
+    EXPECT_NEAR(std::sqrt(energy() / e0), std::pow(1.0 + (k / m) * h * h, -0.5 * n), tolerance)
+        << solver;
+    EXPECT_LT(factor, 0.2) << solver;  // the damping is strong enough to be a real check
+  }
 }
 
 // 20 masses of 0.01 kg below a fixed point, springs of 0.05 m and 100 N/m: spring j from the

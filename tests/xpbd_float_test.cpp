@@ -1,5 +1,5 @@
-// XPBD's float sweeps against its double ones (solvers/xpbd_kernel.h): the peer scene of
-// bench/peer_bullet.cpp, a 1 m sheet pinned at two corners falling onto a sphere.
+// XPBD's float sweeps against its double ones (solvers/xpbd_kernel.h): the peer scene
+// (scenes/peer.toml), a 1 m sheet pinned at two corners falling onto a sphere.
 #include "helpers.h"
 
 #include <gtest/gtest.h>
@@ -8,38 +8,18 @@
 namespace drape::test {
 namespace {
 
+// The peer scene (scenes/peer.toml) with XPBD's inextensible sheet, tethered, at 60 substeps,
+// shifted `shift` metres to the side.
 Settings peer_scene(int n, const std::string& precision, int threads, double shift = 0.0) {
-  const std::string text = fmt::format(R"(
-[simulation]
-duration = 1
-substeps = 60
-solver = "xpbd"
-tethers = true
-precision = "{}"
-threads = {}
-[cloth]
-grid = [{}, {}]
-size = [1.0, 1.0]
-center = [{}, 0.35, 0.0]
-[material]
-density = 0.2
-stretch = inf
-shear = 50.0
-bending = "springs"
-bend_spring = 5.0
-damping = 0.05
-drag = 0.1
-[[pin]]
-select = ["corner:top-left", "corner:top-right"]
-[[collider]]
-type = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 0.3
-friction = 0.4
-thickness = 0.005
-)",
-                                       precision, threads, n, n, shift);
-  return load_scene_text(text, "peer", "peer", "");
+  return load_scene("peer", {{"simulation.duration", "1"},
+                             {"simulation.substeps", "60"},
+                             {"simulation.solver", "xpbd"},
+                             {"simulation.tethers", "true"},
+                             {"simulation.precision", precision},
+                             {"simulation.threads", std::to_string(threads)},
+                             {"cloth.grid", fmt::format("[{}, {}]", n, n)},
+                             {"cloth.center", fmt::format("[{}, 0.35, 0.0]", shift)},
+                             {"material.stretch", "inf"}});
 }
 
 double worst_distance(const State& a, const State& b) {

@@ -20,28 +20,7 @@ std::string vec3_text(const Vec3& v) {
 }
 
 void print_collider(const ColliderSettings& c) {
-  std::string shape;
-  switch (c.type) {
-    case ColliderType::kPlane:
-      shape = fmt::format("plane through {} normal {}", vec3_text(c.point), vec3_text(c.normal));
-      break;
-    case ColliderType::kSphere:
-      shape = fmt::format("sphere centre {} radius {:.4g} m{}", vec3_text(c.center), c.radius,
-                          c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh));
-      break;
-    case ColliderType::kCapsule:
-      shape = fmt::format("capsule {} to {} radius {:.4g} m", vec3_text(c.from), vec3_text(c.to),
-                          c.radius);
-      break;
-    case ColliderType::kBox:
-      shape = fmt::format("box centre {} size {} rotation {} deg", vec3_text(c.center),
-                          vec3_text(c.size), vec3_text(c.rotation));
-      break;
-    case ColliderType::kMesh:
-      shape = fmt::format("mesh {} x {} at {} rotation {} deg", c.mesh, c.scale,
-                          vec3_text(c.center), vec3_text(c.rotation));
-      break;
-  }
+  const std::string shape = collider_summary(c);
   std::string motion;
   if (!c.motion.keyframes.empty())
     motion = fmt::format(", {} keyframes", c.motion.keyframes.size());

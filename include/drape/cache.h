@@ -21,6 +21,8 @@ enum class CacheFormat { kPc2, kMdd, kGlb, kUsda };
 // "pc2", "mdd", "glb", "usda" (what [output] formats and --format take besides "obj").
 std::optional<CacheFormat> cache_format(std::string_view name);
 const char* cache_format_name(CacheFormat format);
+// Every format's name, in the list's order: "pc2", "mdd", "glb", "usda".
+std::vector<std::string> cache_format_names();
 // The file a format is written to in a run folder: "cloth.pc2", "cloth.glb", ...
 std::string cache_file_name(CacheFormat format);
 

@@ -40,4 +40,8 @@ inline constexpr const char* kDefaultScene = "drape";
 // compiled into the binary, in name order. `[cloth] material = "NAME"` starts from one.
 std::vector<MaterialSettings> material_library();
 
+// A collider's shape in one line, as `drape info` prints it: "sphere centre (0, 0.3, 0) radius
+// 0.3 m".
+std::string collider_summary(const ColliderSettings& collider);
+
 }  // namespace drape

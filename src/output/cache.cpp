@@ -97,6 +97,12 @@ std::optional<CacheFormat> cache_format(std::string_view name) {
   return std::nullopt;
 }
 
+std::vector<std::string> cache_format_names() {
+  std::vector<std::string> names;
+  for (const FormatEntry& e : kFormats) names.emplace_back(e.name);
+  return names;
+}
+
 const char* cache_format_name(CacheFormat format) {
   return entry(format).name;
 }

@@ -62,14 +62,14 @@ void read_surface(TableReader& r, const Settings& s, ColliderSettings& c) {
   r.read("thickness", c.thickness, Range::non_negative());
 }
 
-void read_plane(TableReader& r, ColliderSettings& c) {
+void read_plane(TableReader& r, const Settings&, ColliderSettings& c) {
   c.type = ColliderType::kPlane;
   r.read("point", c.point);
   r.read("normal", c.normal, true);
   c.normal.normalize();
 }
 
-void read_capsule(TableReader& r, ColliderSettings& c) {
+void read_capsule(TableReader& r, const Settings&, ColliderSettings& c) {
   c.type = ColliderType::kCapsule;
   for (const char* key : {"from", "to", "radius"})
     if (!r.has(key)) r.fail(key, "missing; a capsule has from, to (m) and radius (m)");
@@ -78,7 +78,7 @@ void read_capsule(TableReader& r, ColliderSettings& c) {
   r.read("radius", c.radius, Range::positive());
 }
 
-void read_box(TableReader& r, ColliderSettings& c) {
+void read_box(TableReader& r, const Settings&, ColliderSettings& c) {
   c.type = ColliderType::kBox;
   if (!r.has("size")) r.fail("size", "missing; a box has center, size (m) and rotation (deg)");
   r.read("center", c.center);
@@ -129,32 +129,83 @@ void read_sphere(TableReader& r, const Settings& s, ColliderSettings& c) {
   c.radius = fit.radius;
 }
 
+std::string vec3_text(const Vec3& v) {
+  return fmt::format("({:.4g}, {:.4g}, {:.4g})", v.x(), v.y(), v.z());
+}
+
+std::string describe_plane(const ColliderSettings& c) {
+  return fmt::format("plane through {} normal {}", vec3_text(c.point), vec3_text(c.normal));
+}
+
+std::string describe_sphere(const ColliderSettings& c) {
+  return fmt::format("sphere centre {} radius {:.4g} m{}", vec3_text(c.center), c.radius,
+                     c.mesh.empty() ? "" : fmt::format(" (fitted to {})", c.mesh));
+}
+
+std::string describe_capsule(const ColliderSettings& c) {
+  return fmt::format("capsule {} to {} radius {:.4g} m", vec3_text(c.from), vec3_text(c.to),
+                     c.radius);
+}
+
+std::string describe_box(const ColliderSettings& c) {
+  return fmt::format("box centre {} size {} rotation {} deg", vec3_text(c.center),
+                     vec3_text(c.size), vec3_text(c.rotation));
+}
+
+std::string describe_mesh(const ColliderSettings& c) {
+  return fmt::format("mesh {} x {} at {} rotation {} deg", c.mesh, c.scale, vec3_text(c.center),
+                     vec3_text(c.rotation));
+}
+
+// Each shape's keys: its `type`, the reader of its table and its one-line description. The
+// shape itself is a file of src/collision/ (its line in collision/shapes.cpp).
+struct ShapeKeys {
+  const char* type;
+  ColliderType kind;
+  void (*read)(TableReader& r, const Settings& s, ColliderSettings& c);
+  std::string (*describe)(const ColliderSettings& c);
+};
+
+const ShapeKeys kShapeKeys[] = {
+    {"plane", ColliderType::kPlane, read_plane, describe_plane},
+    {"sphere", ColliderType::kSphere, read_sphere, describe_sphere},
+    {"capsule", ColliderType::kCapsule, read_capsule, describe_capsule},
+    {"box", ColliderType::kBox, read_box, describe_box},
+    {"mesh", ColliderType::kMesh, read_mesh, describe_mesh},
+};
+
 }  // namespace
 
 ColliderSettings read_collider(const toml::table& t, const std::string& section,
                                const Settings& s) {
   ColliderSettings c;
   TableReader r(t, section, s.source);
+  std::vector<std::string> types;
+  std::string listed;  // "\"plane\", \"sphere\", ... or \"mesh\""
+  for (const ShapeKeys& k : kShapeKeys) {
+    types.emplace_back(k.type);
+    const bool last = &k == &kShapeKeys[std::size(kShapeKeys) - 1];
+    listed += fmt::format("{}\"{}\"", types.size() == 1 ? "" : last ? " or " : ", ", k.type);
+  }
   std::string type;
-  r.read("type", type, {"plane", "sphere", "capsule", "box", "mesh"});
-  if (type.empty())
-    r.fail("type",
-           "missing; give type = \"plane\", \"sphere\", \"capsule\", \"box\" or "
-           "\"mesh\"");
+  r.read("type", type, types);
+  if (type.empty()) r.fail("type", fmt::format("missing; give type = {}", listed));
   read_surface(r, s, c);
-  if (type == "plane")
-    read_plane(r, c);
-  else if (type == "capsule")
-    read_capsule(r, c);
-  else if (type == "box")
-    read_box(r, c);
-  else if (type == "mesh")
-    read_mesh(r, s, c);
-  else
-    read_sphere(r, s, c);
+  for (const ShapeKeys& k : kShapeKeys)
+    if (type == k.type) k.read(r, s, c);
   read_collider_motion(r, t, section, s.source, c.motion);
   r.finish();
   return c;
 }
 
 }  // namespace drape::detail
+
+namespace drape {
+
+std::string collider_summary(const ColliderSettings& c) {
+  for (const detail::ShapeKeys& k : detail::kShapeKeys)
+    if (k.kind == c.type) return k.describe(c);
+  return "collider";
+}
+
+}  // namespace drape

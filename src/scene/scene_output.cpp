@@ -4,6 +4,7 @@
 #include "scene/scene_sections.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <algorithm>
 
 namespace drape::detail {
@@ -26,7 +27,8 @@ void read_formats(TableReader& r, OutputSettings& o) {
   o.caches.clear();
   for (const std::string& n : names) {
     if (n != "obj" && !cache_format(n))
-      r.fail("formats", fmt::format("unknown format '{}'; known: obj, pc2, mdd, glb, usda", n));
+      r.fail("formats", fmt::format("unknown format '{}'; known: obj, {}", n,
+                                    fmt::join(cache_format_names(), ", ")));
     if (std::count(names.begin(), names.end(), n) > 1)
       r.fail("formats", fmt::format("'{}' is listed twice", n));
     if (n == "obj")
