@@ -96,6 +96,19 @@ TEST(Cache, Pc2RoundTrips) {
   }
 }
 
+// PC2's sample rate is in the run's frames: with output.every = 3, a sample every 3 frames.
+TEST(Cache, Pc2SampleRateIsTheRunsFramesPerSample) {
+  const Frames fr = make_frames();
+  const std::string dir = scratch_dir("cache_pc2_rate");
+  CacheWriter w(dir, {CacheFormat::kPc2}, 20.0, 3);
+  for (std::size_t f = 0; f < fr.positions.size(); ++f)
+    w.add_frame(double(f) / 20.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+  w.finish();
+  const std::string b = read_bytes(dir + "/cloth.pc2");
+  EXPECT_EQ(at<float>(b, 24), 3.0f);
+  EXPECT_EQ(at<std::int32_t>(b, 28), 3);
+}
+
 TEST(Cache, MddRoundTrips) {
   const Frames fr = make_frames();
   const std::string b = read_bytes(write_all("cache_mdd", fr) + "/cloth.mdd");

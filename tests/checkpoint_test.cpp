@@ -130,5 +130,85 @@ TEST(Checkpoint, RestoresTheStateAndRefusesACorruptTruncatedOrForeignFile) {
             std::string::npos);
 }
 
+// Every solver on each kind of scene (contact, self-collision, progressive tearing, pins): some
+// frames, a checkpoint, three more, against a fresh simulation that reads the checkpoint and
+// takes the same three frames. What a solver carries from step to step (implicit Euler's
+// contact state, the projective solver's last iterate) must be in the checkpoint for the same
+// bits. The sheet on the sphere at 30^2, checkpointed at frame 30 once it lies there, is where
+// a resumed projective run without its last iterate parted (at 16^2 or 20^2 it does not).
+TEST(Checkpoint, EverySolverResumesToTheSameBits) {
+  struct Case {
+    const char* scene;
+    std::vector<Override> sets;
+    int frames;  // before the checkpoint
+  };
+  const std::vector<Case> scenes = {
+      {"drape", {{"cloth.grid", "[30, 30]"}, {"collision.self", "false"}}, 30},
+      {"fold", {{"cloth.grid", "[12, 12]"}}, 3},
+      {"rip", {{"cloth.grid", "[11, 11]"}}, 3},
+      {"hanging", {{"cloth.grid", "[9, 9]"}}, 3}};
+  const std::string path = scratch_dir("checkpoint_solvers") + "/checkpoint.bin";
+  for (const auto& [scene, base, frames] : scenes)
+    for (const std::string& solver : solver_names()) {
+      if (kSanitized && frames > 3 && solver != "projective") continue;  // release: all of them
+      SCOPED_TRACE(fmt::format("{} with {}", scene, solver));
+      std::vector<Override> sets = base;
+      sets.push_back({"simulation.solver", solver});
+      const Settings settings = load_scene(scene, sets);
+      Simulation whole(settings);
+      try {
+        for (int f = 0; f < frames; ++f) whole.advance_frame();
+        whole.write_checkpoint(path, scene);
+        for (int f = 0; f < 3; ++f) whole.advance_frame();
+      } catch (const Error& e) {
+        ASSERT_EQ(e.kind(), ErrorKind::kBlowUp) << e.what();
+        continue;  // explicit Euler at the scene's step: nothing to resume
+      }
+      Simulation resumed(settings);
+      resumed.read_checkpoint(path, scene);
+      for (int f = 0; f < 3; ++f) resumed.advance_frame();
+      EXPECT_EQ(resumed.frame(), whole.frame());
+      EXPECT_EQ(resumed.state().x, whole.state().x);
+      EXPECT_EQ(resumed.state().y, whole.state().y);
+      EXPECT_EQ(resumed.state().vz, whole.state().vz);
+      EXPECT_EQ(resumed.tears().size(), whole.tears().size());
+    }
+}
+
+// The checkpoint must be one of this run's: past the frames run.toml records, it is another
+// run's (copied in, or the record edited), and resuming would write frames the run never had.
+TEST(Resume, ACheckpointPastTheRecordedFramesOrAnEmptyFolderNameIsRefused) {
+  const std::string dir = scratch_dir("resume_past");
+  const CliResult r = run_cli(
+      fmt::format("run hanging -n 6 --checkpoint-every 4 -q --set cloth.grid=[6,6] -o {}", dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string record = file_text(dir + "/run.toml");
+  const std::size_t at = record.find("frames = 6");
+  ASSERT_NE(at, std::string::npos) << record;
+  record.replace(at, 10, "frames = 3");
+  std::ofstream(dir + "/run.toml") << record;
+  const CliResult past = run_cli(fmt::format("run --resume {}", dir));
+  EXPECT_EQ(past.code, 2) << past.output;
+  EXPECT_NE(past.output.find("past the 3 frames its run.toml records"), std::string::npos)
+      << past.output;
+  const CliResult empty = run_cli("run --resume ''");
+  EXPECT_EQ(empty.code, 2) << empty.output;
+  EXPECT_NE(empty.output.find("the folder's name is empty"), std::string::npos) << empty.output;
+}
+
+// Whole-number options say their bound plainly, not CLI11's range up to the largest double.
+TEST(Cli, ANegativeCountSaysItsBound) {
+  const CliResult every = run_cli("run hanging --checkpoint-every -1");
+  EXPECT_EQ(every.code, 2);
+  EXPECT_NE(every.output.find("must be at least 0, not -1"), std::string::npos) << every.output;
+  EXPECT_EQ(every.output.find("1797693"), std::string::npos) << every.output;
+  const CliResult frames = run_cli("run hanging --frames 0");
+  EXPECT_EQ(frames.code, 2);
+  EXPECT_NE(frames.output.find("must be at least 1, not 0"), std::string::npos) << frames.output;
+  const CliResult text = run_cli("run hanging --frames ten");
+  EXPECT_EQ(text.code, 2);
+  EXPECT_NE(text.output.find("'ten' is not a whole number"), std::string::npos) << text.output;
+}
+
 }  // namespace
 }  // namespace drape::test

@@ -156,12 +156,12 @@ void add_bench_command(CLI::App& parent) {
   cmd->add_option("--scene", o->scene, "scene to time (default: report, the report's model)");
   cmd->add_option("--grid", o->grid, "grid size N (N x N particles)")->check(CLI::Range(2, 4096));
   cmd->add_option("--solver", o->solver, "solver name");
-  cmd->add_option("--frames", o->frames, "timed frames per repeat")->check(CLI::PositiveNumber);
+  cmd->add_option("--frames", o->frames, "timed frames per repeat")->check(at_least(1));
   cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 256));
   cmd->add_option("--substeps", o->substeps,
                   "substeps per frame (default: the scene's, scaled with the grid)")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   cmd->add_flag("--compare", o->compare,
                 "run every solver to t = 1 s against a small-step reference and print a table");
   cmd->add_flag("--scaling", o->scaling,
@@ -170,8 +170,7 @@ void add_bench_command(CLI::App& parent) {
   cmd->add_option("--grids", o->grids, "grids for --scaling (default 64,128,256)")
       ->delimiter(',')
       ->check(CLI::Range(4, 2048));
-  cmd->add_option("--repeats", o->repeats, "repeats (the median is printed)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", o->repeats, "repeats (the median is printed)")->check(at_least(1));
   cmd->add_option("--set,-s", o->sets,
                   "override a scene key: key.path=value (e.g. collision.self=true)");
   run_on_parse(*cmd, [o] { return bench(*o); });

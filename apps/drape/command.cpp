@@ -2,6 +2,8 @@
 // and the --set overrides.
 #include "command.h"
 
+#include <fmt/format.h>
+#include <stdexcept>
 #include <utility>
 
 namespace drape::cli {
@@ -24,6 +26,32 @@ int exit_code(ErrorKind kind) {
       return kExitBlowUp;
   }
   return 1;
+}
+
+CLI::Validator at_least(long long least) {
+  return CLI::Validator(
+      [least](std::string& text) -> std::string {
+        long long value = 0;
+        std::size_t used = 0;
+        try {
+          value = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size())
+          return fmt::format("'{}' is not a whole number", text);
+        if (value < least) return fmt::format("must be at least {}, not {}", least, text);
+        return "";
+      },
+      "");
+}
+
+CLI::Validator folder_name() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "the folder's name is empty" : "";
+      },
+      "");
 }
 
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {

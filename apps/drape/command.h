@@ -25,4 +25,10 @@ void run_on_parse(CLI::App& sub, std::function<int()> command);
 int exit_code(ErrorKind kind);
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
 
+// A check for an integer option: at least `least` ("must be at least 1, not 0"), instead of
+// CLI11's ranges, whose messages print the largest double in full.
+CLI::Validator at_least(long long least);
+// A check for a folder option: its name is not empty.
+CLI::Validator folder_name();
+
 }  // namespace drape::cli

@@ -33,7 +33,8 @@ std::vector<CacheFormat> formats_of(const std::vector<std::string>& names) {
 
 RunCaches::RunCaches(const Settings& settings, const fs::path& dir, double half_size)
     : writer(dir.string(), formats_of(settings.output.caches),
-             double(settings.simulation.fps) / double(settings.output.every)),
+             double(settings.simulation.fps) / double(settings.output.every),
+             settings.output.every),
       colliders(settings, half_size) {}
 
 std::unique_ptr<RunCaches> make_run_caches(const Settings& settings, const fs::path& dir,
@@ -90,7 +91,7 @@ int export_run(const ExportOptions& o) {
   read_obj_frame((dir / frame_file_name(frames.front())).string(), positions, triangles);
   check_cache_sizes(settings, positions.size(), frames.back());
   CacheWriter writer(dir.string(), formats_of(settings.output.caches),
-                     double(record.fps) / double(record.every));
+                     double(record.fps) / double(record.every), record.every);
   CacheColliders colliders(settings, ground_half_size(positions));
   fmt::print("drape: exporting {} frames of {} to {}\n", frames.size(), dir.string(), o.formats);
   Progress progress(int(frames.size()), true);

@@ -184,7 +184,7 @@ void add_drape(CLI::App& lab) {
   cmd->add_option("--set,-s", o->sets, "override a key of the generated scene: key.path=value");
   cmd->add_option("--seed", o->seed,
                   "seed of the specimen's waviness, 0 = flat (default 0; README, lab drape)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   cmd->add_option("--seeds", o->seeds,
                   "run seeds 1..N and print DC and nodes per seed with their mean and spread")
       ->check(CLI::Range(1, 1000))

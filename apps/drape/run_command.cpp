@@ -268,6 +268,11 @@ int resume(const RunOptions& o) {
   const std::string identity = run_identity(record.scene, record.sets);
   Simulation sim(settings);
   sim.read_checkpoint((dir / kCheckpoint).string(), identity);
+  if (sim.frame() > record.frames)
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: its {} is at frame {}, past the {} frames its run.toml records: "
+                            "the checkpoint is not this run's",
+                            dir.string(), kCheckpoint, sim.frame(), record.frames));
   if (!o.quiet)
     fmt::print("drape: resuming {} at frame {} of {}\n", dir.string(), sim.frame(), record.frames);
   RunOptions as_run = o;
@@ -307,7 +312,7 @@ void add_run_command(CLI::App& parent) {
   cmd->add_option("scene", o->scene, "scene file or built-in name (default: drape)");
   cmd->add_option("--out,-o", o->out, "output folder (default: [output] dir or out/<scene>)");
   cmd->add_option("--frames,-n", o->frames, "number of frames (default: duration x fps)")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   cmd->add_option("--set,-s", o->sets, "override a scene key: key.path=value (repeatable)");
   cmd->add_flag("--force,-f", o->force,
                 fmt::format("replace drape's outputs in a non-empty folder ({}), nothing else",
@@ -318,13 +323,14 @@ void add_run_command(CLI::App& parent) {
                 "ffmpeg, video.mp4");
   cmd->add_option("--checkpoint-every", o->checkpoint_every,
                   "write checkpoint.bin every K frames, for --resume (0: never; default 30)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   cmd->add_option("--format", o->formats,
                   "formats to write, comma-separated: obj, pc2, mdd, glb, usda (default: "
                   "[output] formats, or obj)");
   cmd->add_option("--resume", o->resume,
                   "continue the killed run in DIR from its last checkpoint (nothing else may "
-                  "be given)");
+                  "be given)")
+      ->check(folder_name());
   run_on_parse(*cmd, [o] { return run(*o); });
 }
 

@@ -17,7 +17,7 @@ void add_view_command(CLI::App& parent) {
       cmd->add_option("--frames", o->frames,
                       "show this many frames, then exit (for scripts and tests; default: until "
                       "closed)")
-          ->check(CLI::PositiveNumber);
+          ->check(at_least(1));
   cmd->add_option("--screenshot", o->screenshot,
                   "write a PNG of the window at the last of --frames")
       ->needs(frames);

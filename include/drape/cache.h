@@ -62,8 +62,9 @@ class CacheSpool;
 class CacheWriter {
  public:
   // The files go to dir/cache_file_name(f); the spool is dir/cloth.spool.part until finish().
-  // `fps`: frames per second of the cached frames (the run's fps / its output.every).
-  CacheWriter(const std::string& dir, std::vector<CacheFormat> formats, double fps);
+  // `fps`: frames per second of the cached frames (the run's fps / its output.every); `every`:
+  // the run's frames per cached frame (output.every), PC2's sample rate.
+  CacheWriter(const std::string& dir, std::vector<CacheFormat> formats, double fps, int every = 1);
   ~CacheWriter();
   CacheWriter(const CacheWriter&) = delete;
   CacheWriter& operator=(const CacheWriter&) = delete;

@@ -123,9 +123,10 @@ struct CacheWriter::Scratch {
   detail::ParentFinder finder;
 };
 
-CacheWriter::CacheWriter(const std::string& dir, std::vector<CacheFormat> formats, double fps)
+CacheWriter::CacheWriter(const std::string& dir, std::vector<CacheFormat> formats, double fps,
+                         int every)
     : spool_(std::make_unique<detail::CacheSpool>(
-          (std::filesystem::path(dir) / "cloth.spool.part").string(), fps)),
+          (std::filesystem::path(dir) / "cloth.spool.part").string(), fps, every)),
       scratch_(std::make_unique<Scratch>()),
       formats_(std::move(formats)),
       dir_(dir) {}

@@ -14,7 +14,8 @@ static_assert(std::endian::native == std::endian::little, "PC2 is little-endian"
 void write_pc2(std::FILE* f, CacheSpool& spool) {
   char header[32] = "POINTCACHE2";  // 12 bytes with its terminating zero
   const std::int32_t version = 1, points = std::int32_t(spool.vertices()), samples = spool.frames();
-  const float start = 0.0f, rate = 1.0f;
+  // The sample rate is in the run's frames: a sample every output.every frames.
+  const float start = 0.0f, rate = float(spool.every());
   std::memcpy(header + 12, &version, 4);
   std::memcpy(header + 16, &points, 4);
   std::memcpy(header + 20, &start, 4);

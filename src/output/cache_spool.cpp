@@ -10,7 +10,8 @@
 
 namespace drape::detail {
 
-CacheSpool::CacheSpool(std::string path, double fps) : path_(std::move(path)), fps_(fps) {}
+CacheSpool::CacheSpool(std::string path, double fps, int every)
+    : path_(std::move(path)), fps_(fps), every_(every) {}
 
 CacheSpool::~CacheSpool() {
   if (file_) std::fclose(file_);

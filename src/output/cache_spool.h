@@ -23,7 +23,7 @@ struct SpoolMesh {
 
 class CacheSpool {
  public:
-  CacheSpool(std::string path, double fps);
+  CacheSpool(std::string path, double fps, int every);
   ~CacheSpool();
   CacheSpool(const CacheSpool&) = delete;
   CacheSpool& operator=(const CacheSpool&) = delete;
@@ -41,6 +41,7 @@ class CacheSpool {
 
   // What the formats read.
   double fps() const { return fps_; }
+  int every() const { return every_; }  // the run's frames per cached frame
   int frames() const { return int(times_.size()); }
   std::size_t vertices() const { return parent_.size(); }  // the final count
   const std::vector<double>& times() const { return times_; }
@@ -65,6 +66,7 @@ class CacheSpool {
 
   std::string path_;
   double fps_;
+  int every_;
   std::FILE* file_ = nullptr;
   bool failed_ = false;
   std::vector<double> times_;

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 namespace drape {
 
@@ -205,6 +206,11 @@ void Simulation::read_checkpoint(const std::string& path, const std::string& ide
     fail("it was written for a cloth of another size");
   replay_cuts(in);
   in.get(frame_), in.get(steps_);
+  // A frame is `substeps` steps; steps taken one by one (step()) come on top of whole frames.
+  if (frame_ < 0 || frame_ >= std::numeric_limits<int>::max() ||
+      steps_ < std::int64_t(frame_) * resolved_.substeps)
+    fail(fmt::format("its frame and step counts ({}, {}) are not those of a run of this scene",
+                     frame_, steps_));
   next_cut_ = std::size_t(in.get<std::uint64_t>());
   if (next_cut_ > resolved_.cuts.size()) fail("it has done more cuts than the scene has");
   get_state(in, state_, model_.particle_count, model_.springs.size());

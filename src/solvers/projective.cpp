@@ -269,4 +269,15 @@ void Projective::advance(const Model& m, State& s, StepContext& ctx) {
   ctx.have_forces = false;  // the forces are the last iterate's, not the end's
 }
 
+// v_prev_ is the one array a step leaves for the next: the first two (plain) updates compute
+// (v + dv - v_prev) + v_prev, which rounds differently for another v_prev, so a resumed run
+// needs the one the killed run had.
+void Projective::save(detail::BinaryWriter& out) const {
+  out.put(v_prev_);
+}
+
+void Projective::load(detail::BinaryReader& in) {
+  in.get(v_prev_, v_prev_.size(), "the projective solver's last iterate");
+}
+
 }  // namespace drape

@@ -14,6 +14,9 @@ class Projective final : public Solver {
   explicit Projective(const SolverOptions& options) : iterations_(options.pd_iterations) {}
   void prepare(const Model& model, const Kinematics& kinematics, StepContext& ctx) override;
   void advance(const Model& model, State& state, StepContext& ctx) override;
+  // The Chebyshev iteration's previous iterate, which the next step's first updates read.
+  void save(detail::BinaryWriter& out) const override;
+  void load(detail::BinaryReader& in) override;
 
   // The factor's size, for the benchmarks: nonzeros of L and bytes held.
   std::size_t factor_nonzeros() const { return factor_.nonzeros(); }
