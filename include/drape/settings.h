@@ -18,7 +18,7 @@ struct SimulationSettings {
   int fps = 60;           // frames per second (one output frame each)
   // Solver steps per frame, dt = 1 / (fps * substeps); kAutoSubsteps ("auto", the default):
   // the solver picks them from the scene when the simulation is made (solvers/step_choice.cpp),
-  // and Simulation::settings() holds the number chosen.
+  // and Simulation::resolved() holds the number chosen (settings() keeps "auto").
   static constexpr int kAutoSubsteps = 0;
   int substeps = kAutoSubsteps;
   std::string solver = "symplectic-euler";
