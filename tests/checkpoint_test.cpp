@@ -6,8 +6,10 @@
 #include <drape/error.h>
 
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 
@@ -75,6 +77,173 @@ TEST(Resume, AKilledRunResumesToTheSameBytes) {
       EXPECT_EQ(file_text(killed + "/tears.csv"), file_text(whole + "/tears.csv"));
     }
   }
+}
+
+// Every file under `dir` (render/ too), by path relative to it.
+std::vector<std::string> folder_files(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files.push_back(std::filesystem::relative(e.path(), dir).string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Runs `run` (a drape command line without -o) into `dir` and kills it (SIGKILL) once frame
+// `kill_at` is on disk; false if it ended first.
+bool run_and_kill(const std::string& run, const std::string& dir, int kill_at, int frames) {
+  const CliResult k = run_shell(fmt::format(
+      "{} -o {} & pid=$!; for i in $(seq 60000); do [ -f {}/frame_{:04d}.obj ] && break; "
+      "sleep 0.002; done; kill -9 $pid; wait $pid; echo killed",
+      run, dir, dir, kill_at));
+  EXPECT_NE(k.output.find("killed"), std::string::npos) << k.output;
+  return !std::filesystem::exists(fmt::format("{}/frame_{:04d}.obj", dir, frames));
+}
+
+// Every solver on a contact (drape), a self-collision (fold) and a tearing (rip) scene, with
+// every cache format and a checkpoint every 4 frames: killed at a random frame past the first
+// checkpoint and resumed, the folder ends with the same files, byte for byte, as the run that
+// was never stopped (stats.csv less its timing). One case renders: --render and
+// --checkpoint-every are the run's, recorded in run.toml, so its pictures and video are whole.
+TEST(Resume, EverySolverKilledAndResumedGivesTheSameFolder) {
+  std::mt19937 random(std::random_device{}());
+  const int frames = 16, every = 4;
+  for (const char* scene : {"drape", "fold", "rip"})
+    for (const std::string& solver : solver_names()) {
+      if (kSanitized && solver != "projective" && solver != "xpbd") continue;  // release: all
+      const bool render = std::string(scene) == "rip" && solver == "xpbd";
+      const int kill_at = std::uniform_int_distribution<int>(every + 1, frames - 6)(random);
+      SCOPED_TRACE(fmt::format("{} with {}, killed after frame {}", scene, solver, kill_at));
+      const std::string whole = scratch_dir("resume_all_whole"),
+                        killed = scratch_dir("resume_all_killed");
+      const std::string run = fmt::format(
+          "{} run {} -n {} --checkpoint-every {} -q --set cloth.grid=[12,12] --set "
+          "simulation.solver={} --format obj,pc2,mdd,glb,usda{}",
+          DRAPE_CLI, scene, frames, every, solver, render ? " --render" : "");
+      const CliResult w = run_shell(fmt::format("{} -o {}", run, whole));
+      if (w.code == 4) continue;  // explicit Euler blows up at the scene's step: nothing to resume
+      ASSERT_EQ(w.code, 0) << w.output;
+      if (!run_and_kill(run, killed, kill_at, frames)) {
+        ADD_FAILURE() << "the run ended before it was killed";
+        continue;
+      }
+      EXPECT_TRUE(std::filesystem::exists(killed + "/cloth.spool.part"));
+      const CliResult r = run_shell(fmt::format("{} run --resume {} -q", DRAPE_CLI, killed));
+      ASSERT_EQ(r.code, 0) << r.output;
+      const std::vector<std::string> files = folder_files(whole);
+      ASSERT_EQ(folder_files(killed), files);
+      if (render) EXPECT_TRUE(std::count(files.begin(), files.end(), "video.mp4"));
+      for (const std::string& f : files)
+        if (f == "stats.csv")
+          EXPECT_EQ(physics_columns(killed + "/" + f), physics_columns(whole + "/" + f));
+        else
+          EXPECT_TRUE(file_text(killed + "/" + f) == file_text(whole + "/" + f)) << f;
+    }
+}
+
+// The folder must be the checkpoint's: with a file of it deleted, cut, replaced by junk or by
+// another frame, or the checkpoint copied from a later run, resuming would leave a folder no
+// run made. Each is refused (exit 2) with the file named, and nothing in the folder changes.
+TEST(Resume, AFolderThatIsNotTheCheckpointsIsRefusedUntouched) {
+  const std::string base = scratch_dir("resume_folder");
+  const std::string run =
+      "run notch -n 14 --checkpoint-every 5 -q --set cloth.grid=[10,10] --set "
+      "simulation.solver=xpbd";
+  const std::string done = base + "/done";
+  ASSERT_EQ(run_cli(fmt::format("{} -o {}", run, done)).code, 0);
+  ASSERT_TRUE(std::filesystem::exists(done + "/tears.csv"));
+  struct Case {
+    const char* what;
+    std::function<void(const std::string&)> spoil;
+    const char* named;  // the file the message names
+  };
+  namespace fs = std::filesystem;
+  const auto cut_rows = [](const std::string& path, std::size_t keep) {
+    std::istringstream in(file_text(path));
+    std::string out, line;
+    for (std::size_t i = 0; i < keep && std::getline(in, line); ++i) out += line + "\n";
+    std::ofstream(path, std::ios::binary) << out;
+  };
+  const std::vector<Case> cases = {
+      {"stats.csv deleted", [](const std::string& d) { fs::remove(d + "/stats.csv"); },
+       "stats.csv"},
+      {"tears.csv deleted", [](const std::string& d) { fs::remove(d + "/tears.csv"); },
+       "tears.csv"},
+      {"reactions.csv cut", [&](const std::string& d) { cut_rows(d + "/reactions.csv", 4); },
+       "reactions.csv"},
+      {"a frame deleted", [](const std::string& d) { fs::remove(d + "/frame_0003.obj"); },
+       "frame_0003.obj"},
+      {"a frame of junk",
+       [](const std::string& d) { std::ofstream(d + "/frame_0002.obj") << "junk\n"; },
+       "frame_0002.obj"},
+      {"the checkpoint's frame replaced",
+       [](const std::string& d) {
+         fs::copy_file(d + "/frame_0009.obj", d + "/frame_0010.obj",
+                       fs::copy_options::overwrite_existing);
+       },
+       "frame_0010.obj"},
+      {"a checkpoint from further on (frame 10 over a folder killed after frame 6)",
+       [&](const std::string& d) {
+         for (int f = 7; f <= 14; ++f) fs::remove(fmt::format("{}/frame_{:04d}.obj", d, f));
+         cut_rows(d + "/stats.csv", 8);
+       },
+       "frame_0007.obj"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const std::string dir = base + "/spoilt";
+    fs::remove_all(dir);
+    fs::copy(done, dir, fs::copy_options::recursive);
+    c.spoil(dir);
+    std::vector<std::string> before;
+    for (const std::string& f : folder_files(dir))
+      before.push_back(f + ":" + file_text(dir + "/" + f));
+    const CliResult r = run_cli(fmt::format("run --resume {}", dir));
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("cannot be resumed"), std::string::npos) << r.output;
+    std::vector<std::string> after;
+    for (const std::string& f : folder_files(dir))
+      after.push_back(f + ":" + file_text(dir + "/" + f));
+    EXPECT_TRUE(after == before) << "the folder changed";
+  }
+}
+
+// The identity of a run is what its scene says, not only its name: an edit to the scene file
+// between the kill and the resume is refused, naming both fingerprints; undone, it resumes.
+TEST(Resume, AnEditedSceneFileIsRefused) {
+  const std::string dir = scratch_dir("resume_edited");
+  const std::string scene = dir + "/sheet.toml";
+  const std::string text =
+      "[cloth]\ngrid = [8, 8]\n[[pin]]\nselect = [\"corner:top-left\", \"corner:top-right\"]\n";
+  std::ofstream(scene) << text;
+  const CliResult r =
+      run_cli(fmt::format("run {} -n 8 --checkpoint-every 3 -q -o {}/out", scene, dir));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ofstream(scene) << text << "[simulation]\ngravity = [0, -3, 0]\n";
+  const CliResult edited = run_cli(fmt::format("run --resume {}/out -q", dir));
+  EXPECT_EQ(edited.code, 2) << edited.output;
+  EXPECT_NE(edited.output.find("is not what it was when this run started"), std::string::npos)
+      << edited.output;
+  std::ofstream(scene) << text;
+  const CliResult undone = run_cli(fmt::format("run --resume {}/out -q", dir));
+  EXPECT_EQ(undone.code, 0) << undone.output;
+}
+
+// A folder is written by one drape at a time: while a run writes it, a second run (even with
+// --force) and a resume are refused, and the first is left to finish.
+TEST(Resume, AFolderBeingWrittenIsRefusedToASecondDrape) {
+  const std::string dir = scratch_dir("resume_locked");
+  const CliResult r = run_shell(fmt::format(
+      "{0} run hanging -n 100000 --checkpoint-every 1 -q --set cloth.grid=[6,6] -o {1} & pid=$!; "
+      "for i in $(seq 6000); do [ -f {1}/checkpoint.bin ] && break; sleep 0.01; done; "
+      "{0} run hanging -n 2 -q --force -o {1} 2>&1; echo second=$?; "
+      "{0} run --resume {1} -q 2>&1; echo resume=$?; kill -9 $pid; wait $pid; echo killed",
+      DRAPE_CLI, dir));
+  EXPECT_NE(r.output.find("second=3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("resume=3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("another drape is writing this folder"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/frame_0001.obj"));  // the --force removed nothing
+  const CliResult after = run_cli(fmt::format("run hanging -n 2 -q --force -o {}", dir));
+  EXPECT_EQ(after.code, 0) << after.output;  // the lock went with the killed run
 }
 
 TEST(Resume, AFolderWithoutACheckpointIsRefused) {

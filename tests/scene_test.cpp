@@ -225,3 +225,37 @@ TEST(SceneFiles, DefaultIsTheReportSceneWithSelfCollision) {
 
 }  // namespace
 }  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// A fabric chosen with --set cloth.material takes effect on a scene whose [material] sets
+// every field (hanging: the report's numbers): the table gives way to the fabric, and --set
+// material.KEY still tunes it. `drape info` names the fabric and its moduli.
+TEST(Scene, AFabricChosenWithSetReplacesTheScenesMaterial) {
+  MaterialSettings leather;
+  for (const MaterialSettings& m : material_library())
+    if (m.name == "leather") leather = m;
+  ASSERT_EQ(leather.name, "leather");
+  const Settings plain = load_scene("hanging", {});
+  ASSERT_NE(plain.material.density, leather.density);
+  const Settings chosen = load_scene("hanging", {{"cloth.material", "leather"}});
+  EXPECT_EQ(chosen.material.name, "leather");
+  EXPECT_EQ(chosen.material.density, leather.density);
+  EXPECT_EQ(chosen.material.stretch_warp, leather.stretch_warp);
+  EXPECT_EQ(chosen.material.bend_warp, leather.bend_warp);
+  EXPECT_EQ(chosen.material.bending, BendingModel::kDihedral);  // the fabric's, not "springs"
+  const Settings tuned =
+      load_scene("hanging", {{"material.density", "0.5"}, {"cloth.material", "leather"}});
+  EXPECT_EQ(tuned.material.density, 0.5);
+  EXPECT_EQ(tuned.material.shear, leather.shear);
+  const CliResult info = run_cli("info hanging --set cloth.material=leather");
+  EXPECT_EQ(info.code, 0) << info.output;
+  EXPECT_NE(info.output.find("material:    leather: "), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find(fmt::format("stretch {:.4g}", leather.stretch_warp)),
+            std::string::npos)
+      << info.output;
+}
+
+}  // namespace
+}  // namespace drape::test

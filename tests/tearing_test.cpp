@@ -198,37 +198,40 @@ TEST(Tearing, TearLogIsBitIdenticalAcrossRuns) {
 
 // A scripted cut straight across a small sheet: two pieces, the particles along the cut
 // duplicated, the mass and the faces unchanged, a manifold; then every solver steps the split
-// sheet without a NaN and keeps it in two pieces.
+// sheet without a NaN and keeps it in two pieces. With the report's skip-one bending springs
+// too: those that cross the cut break with it (they held the halves together).
 TEST(Tearing, CutAcrossSplitsTheSheetForEverySolver) {
-  for (const std::string& solver : solver_names()) {
-    SCOPED_TRACE(solver);
-    std::vector<Override> o = {{"simulation.solver", fmt::format("\"{}\"", solver)},
-                               {"simulation.duration", "0.5"}};
-    if (solver == "implicit-euler") o.push_back({"simulation.substeps", "4"});
-    if (solver == "explicit-euler") {  // it gains energy in every undamped mode
-      o.push_back({"simulation.substeps", "400"});
-      o.push_back({"material.damping", "0.05"});
+  for (const char* bending : {"dihedral", "springs"})
+    for (const std::string& solver : solver_names()) {
+      SCOPED_TRACE(fmt::format("{}, bending = {}", solver, bending));
+      std::vector<Override> o = {{"simulation.solver", fmt::format("\"{}\"", solver)},
+                                 {"simulation.duration", "0.5"},
+                                 {"material.bending", fmt::format("\"{}\"", bending)}};
+      if (solver == "implicit-euler") o.push_back({"simulation.substeps", "4"});
+      if (solver == "explicit-euler") {  // it gains energy in every undamped mode
+        o.push_back({"simulation.substeps", "400"});
+        o.push_back({"material.damping", "0.05"});
+      }
+      Simulation sim(load_scene_text(
+          "[simulation]\nsubsteps = 100\n[cloth]\ngrid = [11, 11]\nsize = [0.5, 0.5]\n"
+          "center = [0, 1, 0]\nv_axis = [0, -1, 0]\n[[pin]]\nselect = \"edge:top\"\n"
+          "[[cut]]\nfrom = [-0.3, 1.0, 0]\nto = [0.3, 1.0, 0]\ntime = 0.1\n",
+          "cut.toml", "cut", "", o));
+      const double mass = sim.model().total_mass;
+      for (int f = 1; f <= sim.settings().simulation.frame_count(); ++f) sim.advance_frame();
+      const Model& m = sim.model();
+      EXPECT_EQ(sim.tears().size(), 10u) << solver;  // the 10 edges of the middle row
+      EXPECT_EQ(m.particle_count, 11u * 11u + 11u) << solver;
+      EXPECT_EQ(m.triangles.size(), 2u * 10u * 10u * 3u) << solver;
+      EXPECT_NEAR(mass_of(m), mass, 1e-12 * mass) << solver;
+      EXPECT_EQ(sim.stats().pieces, 2u) << solver;
+      EXPECT_EQ(manifold_defect(m), "") << solver;
+      EXPECT_TRUE(finite(sim.state())) << solver;
+      // The lower half fell away from the upper one.
+      double lowest = 1e9;
+      for (double y : sim.state().y) lowest = std::min(lowest, y);
+      EXPECT_LT(lowest, 0.75 - 0.2) << solver;
     }
-    Simulation sim(load_scene_text(
-        "[simulation]\nsubsteps = 100\n[cloth]\ngrid = [11, 11]\nsize = [0.5, 0.5]\n"
-        "center = [0, 1, 0]\nv_axis = [0, -1, 0]\n[[pin]]\nselect = \"edge:top\"\n"
-        "[[cut]]\nfrom = [-0.3, 1.0, 0]\nto = [0.3, 1.0, 0]\ntime = 0.1\n",
-        "cut.toml", "cut", "", o));
-    const double mass = sim.model().total_mass;
-    for (int f = 1; f <= sim.settings().simulation.frame_count(); ++f) sim.advance_frame();
-    const Model& m = sim.model();
-    EXPECT_EQ(sim.tears().size(), 10u) << solver;  // the 10 edges of the middle row
-    EXPECT_EQ(m.particle_count, 11u * 11u + 11u) << solver;
-    EXPECT_EQ(m.triangles.size(), 2u * 10u * 10u * 3u) << solver;
-    EXPECT_NEAR(mass_of(m), mass, 1e-12 * mass) << solver;
-    EXPECT_EQ(sim.stats().pieces, 2u) << solver;
-    EXPECT_EQ(manifold_defect(m), "") << solver;
-    EXPECT_TRUE(finite(sim.state())) << solver;
-    // The lower half fell away from the upper one.
-    double lowest = 1e9;
-    for (double y : sim.state().y) lowest = std::min(lowest, y);
-    EXPECT_LT(lowest, 0.75 - 0.2) << solver;
-  }
 }
 
 // The library call the viewer uses: a cut along the sheet where it is now.

@@ -75,6 +75,13 @@ int info(const InfoOptions& o) {
   fmt::print("particles:   {}\n", m.particle_count);
   fmt::print("springs:     {} ({} structural, {} shear, {} bending)\n", m.springs.size(),
              by_kind[0], by_kind[1], by_kind[2]);
+  const MaterialSettings& fabric = s.material;
+  fmt::print(
+      "material:    {}: {} kg/m^2, stretch {:.4g} / {:.4g} N/m (warp / weft), shear {:.4g} N/m, "
+      "damping {:.3g} N*s/m, drag {:.3g} kg/(m^2 s), friction {:.3g}\n",
+      fabric.name == "default" ? "drape's defaults or the scene's [material]" : fabric.name,
+      fabric.density, fabric.stretch_warp, fabric.stretch_weft, fabric.shear, fabric.damping,
+      fabric.drag, fabric.friction);
   if (s.material.bending == BendingModel::kDihedral)
     fmt::print(
         "bending:     dihedral, B = {:.3g} / {:.3g} N*m (warp / weft): {} angle springs, {} "

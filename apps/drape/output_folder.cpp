@@ -4,8 +4,13 @@
 
 #include <drape/error.h>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <system_error>
 
 namespace fs = std::filesystem;
@@ -63,6 +68,35 @@ std::vector<int> obj_frames(const fs::path& dir) {
       frames.push_back(f);
   std::sort(frames.begin(), frames.end());
   return frames;
+}
+
+FolderLock::FolderLock(const fs::path& dir, bool create) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: exists and is not a folder", dir.string()));
+  if (create) fs::create_directories(dir, ec);
+  if (ec)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0)
+    throw Error(ErrorKind::kIo,
+                fmt::format("{}: cannot open the folder: {}", dir.string(), std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw Error(
+        ErrorKind::kIo,
+        error == EWOULDBLOCK
+            ? fmt::format("{}: another drape is writing this folder (a run or a resume "
+                          "that has not ended); wait for it, or choose another folder",
+                          dir.string())
+            : fmt::format("{}: cannot lock the folder: {}", dir.string(), std::strerror(error)));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
 // An empty or new folder is used as is. A non-empty one is refused unless --force, and then

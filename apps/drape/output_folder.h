@@ -27,6 +27,22 @@ int frame_number(const std::string& name, const std::string& suffix);
 // run.toml's `frames` tried); none when the folder holds none or cannot be read.
 std::vector<int> obj_frames(const std::filesystem::path& dir);
 
+// An exclusive lock (flock) on a folder for as long as a command writes it, so that a second
+// drape given the same folder (a run, a resume) is refused instead of mixing its files in. The
+// lock goes with the process, so a killed run leaves none behind.
+class FolderLock {
+ public:
+  // Takes the lock on `dir`, created first when `create` (a fresh run's folder); throws
+  // Error(kIo) when another process holds it, or the folder is not one.
+  FolderLock(const std::filesystem::path& dir, bool create);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Makes `dir` ready for outputs: created if missing; if not empty, refused unless `force`, and
 // then only the files in `outputs` are removed from it, nothing else.
 void prepare_output(const std::filesystem::path& dir, bool force,

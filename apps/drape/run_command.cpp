@@ -16,8 +16,10 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -34,18 +36,21 @@ struct RunOptions {
   bool force = false;
   bool quiet = false;
   bool render = false;        // every written frame as a picture, and a video
-  int checkpoint_every = 30;  // frames between checkpoints, 0 = none
+  int checkpoint_every = -1;  // frames between checkpoints, 0 = none, -1 = not given (30)
   std::string resume;         // a run folder to continue
   std::string formats;        // --format: "obj,pc2,glb" (becomes --set output.formats=...)
 };
 
 constexpr const char* kCheckpoint = "checkpoint.bin";
+constexpr int kDefaultCheckpointEvery = 30;
 
-// What a checkpoint must match: the scene and its overrides, as run.toml records them.
-std::string run_identity(const std::string& scene, const std::vector<std::string>& sets) {
+// What a checkpoint must match: the scene and its overrides, as run.toml records them, and what
+// they said when the run started (Settings::fingerprint).
+std::string run_identity(const std::string& scene, const std::vector<std::string>& sets,
+                         const Settings& settings) {
   std::string id = scene;
   for (const std::string& s : sets) id += " --set " + s;
-  return id;
+  return id + " (content " + settings.fingerprint + ")";
 }
 
 fs::path output_dir(const RunOptions& o, const Settings& settings) {
@@ -62,6 +67,9 @@ void write_record(const RunOptions& o, const Settings& settings, int frames, con
   record.frames = frames;
   record.every = settings.output.every;
   record.fps = settings.simulation.fps;
+  record.fingerprint = settings.fingerprint;
+  record.render = o.render;
+  record.checkpoint_every = o.checkpoint_every;
   write_run_record((dir / "run.toml").string(), record);
 }
 
@@ -79,7 +87,7 @@ class FrameWriter {
         dir_(dir),
         obj_(settings.output.obj),
         every_(settings.output.every),
-        pictures_(o.render ? pictures(settings, sim, dir) : nullptr),
+        pictures_(o.render ? pictures(settings, sim, dir, resumed_at >= 0) : nullptr),
         stats_(resumed_at < 0 ? StatsWriter((dir / "stats.csv").string())
                               : StatsWriter((dir / "stats.csv").string(), resumed_at)),
         reactions_(resumed_at < 0
@@ -116,6 +124,10 @@ class FrameWriter {
     return frame_stats;
   }
   bool has_pictures() const { return pictures_ != nullptr; }
+  // Before a checkpoint: what the caches hold so far on disk.
+  void flush_caches() {
+    if (caches_) caches_->writer.flush();
+  }
   // The caches' files from the frames written so far (none without [output] formats).
   std::vector<std::string> finish_caches() {
     return caches_ ? caches_->writer.finish() : std::vector<std::string>{};
@@ -128,9 +140,11 @@ class FrameWriter {
       p.emplace_back(sim.model().rest_x[i], sim.model().rest_y[i], sim.model().rest_z[i]);
     return p;
   }
+  // A resumed run keeps the pictures of the frames before its checkpoint.
   static std::unique_ptr<cli::FrameRenderer> pictures(const Settings& settings,
-                                                      const Simulation& sim, const fs::path& dir) {
-    cli::prepare_pictures(dir / "render");
+                                                      const Simulation& sim, const fs::path& dir,
+                                                      bool resumed) {
+    if (!resumed) cli::prepare_pictures(dir / "render");
     return std::make_unique<cli::FrameRenderer>(settings, sim, settings.render.width,
                                                 settings.render.height);
   }
@@ -177,13 +191,15 @@ void step_frames(Simulation& sim, int first, int frames, FrameWriter& writer,
   for (int f = first; f <= frames; ++f) {
     sim.advance_frame();
     const FrameStats stats = writer.write(f);
-    if (every > 0 && f % every == 0 && f < frames)
+    totals.done = f;  // its files are written, whatever happens to the checkpoint
+    if (every > 0 && f % every == 0 && f < frames) {
+      writer.flush_caches();
       sim.write_checkpoint((dir / kCheckpoint).string(), identity);
+    }
     totals.step_ms += stats.step_ms;
     totals.worst_penetrations = std::max(totals.worst_penetrations, stats.collider_penetrations);
     totals.worst_intersections = std::max(totals.worst_intersections, stats.self_intersections);
     if (!stats.solver_converged && totals.unconverged++ == 0) warn_unconverged(sim, stats, f);
-    totals.done = f;
     progress.update(f);
   }
 }
@@ -230,8 +246,13 @@ int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, F
   } catch (const Error& e) {
     progress.finish();
     fmt::print(stderr, "drape: error: {}\n", e.what());
-    writer.finish_caches();  // the frames done stay usable
-    fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", totals.done, dir.string());
+    try {
+      writer.finish_caches();             // the frames done stay usable
+    } catch (const Error& cache_error) {  // a full disk fails both: say both
+      fmt::print(stderr, "drape: error: {}\n", cache_error.what());
+    }
+    if (totals.done >= 0)
+      fmt::print(stderr, "drape: frames 0 to {} are complete in {}\n", totals.done, dir.string());
     return exit_code(e.kind());
   }
   progress.finish();
@@ -250,22 +271,83 @@ int finish_run(const RunOptions& o, const Settings& settings, Simulation& sim, F
   return 0;
 }
 
-// `--resume DIR`: the run rebuilt from run.toml, the checkpoint taken, the rest of the frames.
+// Whether the folder holds what its checkpoint at frame `frame` needs: every OBJ frame and
+// picture up to it (drape's own, not junk), and the checkpoint's frame where the cloth stands
+// now. The CSV files are checked by their writers (CsvFile::Resume) before anything is written.
+void check_resumable(const fs::path& dir, const Settings& settings, const RunRecord& record,
+                     const Simulation& sim) {
+  const int at = sim.frame(), every = settings.output.every;
+  const auto refuse = [&](const std::string& file, const std::string& what) {
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: {}; the checkpoint is at frame {}, so the folder is not the one "
+                            "it was written in (a file was deleted or replaced, or the checkpoint "
+                            "comes from another run) and cannot be resumed",
+                            (dir / file).string(), what, at));
+  };
+  const std::string header = "# drape frame: ";
+  for (int f = 0; f <= at && settings.output.obj; f += every) {
+    std::ifstream in(dir / frame_file_name(f), std::ios::binary);
+    std::string line;
+    if (!in) refuse(frame_file_name(f), "missing");
+    if (!std::getline(in, line) || !line.starts_with(header))
+      refuse(frame_file_name(f), "not an OBJ frame drape wrote");
+  }
+  if (settings.output.obj && at % every == 0) {
+    std::vector<Vec3> p;
+    std::vector<std::int32_t> triangles;
+    read_obj_frame((dir / frame_file_name(at)).string(), p, triangles);
+    const State& s = sim.state();
+    bool same = p.size() == s.x.size();
+    for (std::size_t i = 0; same && i < p.size(); ++i)  // written with 9 significant digits
+      same = (Vec3(s.x[i], s.y[i], s.z[i]) - p[i]).norm() <= 1e-7 * (1.0 + p[i].norm());
+    if (!same) refuse(frame_file_name(at), "the cloth in it is not where the checkpoint has it");
+  }
+  for (int f = 0; f <= at && record.render; f += every) {
+    const std::string name = "render/" + picture_file_name(f);
+    char magic[8] = {};
+    std::ifstream in(dir / name, std::ios::binary);
+    if (!in) refuse(name, "missing");
+    if (!in.read(magic, 8) || std::string_view(magic, 4) != "\x89PNG")
+      refuse(name, "not a picture drape wrote");
+  }
+  CsvFile::check_resumable((dir / "stats.csv").string(), StatsWriter::header(),
+                           StatsWriter::resume_rows(at));
+  CsvFile::check_resumable((dir / "reactions.csv").string(),
+                           ReactionsWriter::header(sim.reaction_names()).c_str(),
+                           StatsWriter::resume_rows(at));
+  if (logs_tears(settings))
+    CsvFile::check_resumable((dir / "tears.csv").string(), TearWriter::header(),
+                             TearWriter::resume_rows(at, sim.tears().size()));
+}
+
+// `--resume DIR`: the run rebuilt from run.toml (the scene, its overrides, --render and
+// --checkpoint-every), the checkpoint taken, the folder checked against it, the rest of the
+// frames. The folder is locked from the start, so that two resumes of it cannot mix.
 int resume(const RunOptions& o) {
   if (o.scene != kDefaultScene || !o.out.empty() || o.frames > 0 || !o.sets.empty() || o.force ||
-      o.render)
+      o.render || o.checkpoint_every >= 0)
     throw Error(ErrorKind::kInput,
                 "--resume DIR continues the run recorded in DIR/run.toml: give no scene, "
-                "--out, --frames, --set, --format, --force or --render with it");
+                "--out, --frames, --set, --format, --force, --render or --checkpoint-every with "
+                "it");
   const fs::path dir(o.resume);
   const RunRecord record = read_run_record((dir / "run.toml").string());
+  const FolderLock lock(dir, false);
   if (!fs::is_regular_file(dir / kCheckpoint))
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no {} to resume from (a run writes one every "
                             "--checkpoint-every frames; this one stopped before its first)",
                             dir.string(), kCheckpoint));
   const Settings settings = load_scene(record.scene, parse_overrides(record.sets));
-  const std::string identity = run_identity(record.scene, record.sets);
+  if (!record.fingerprint.empty() && record.fingerprint != settings.fingerprint)
+    throw Error(
+        ErrorKind::kInput,
+        fmt::format("{}: the scene is not what it was when this run started ({} and its "
+                    "meshes now hash to {}, run.toml records {}): the rest of the run "
+                    "would follow the edited scene; undo the edit to resume, or start the "
+                    "run again",
+                    dir.string(), settings.source, settings.fingerprint, record.fingerprint));
+  const std::string identity = run_identity(record.scene, record.sets, settings);
   Simulation sim(settings);
   sim.read_checkpoint((dir / kCheckpoint).string(), identity);
   if (sim.frame() > record.frames)
@@ -273,10 +355,12 @@ int resume(const RunOptions& o) {
                 fmt::format("{}: its {} is at frame {}, past the {} frames its run.toml records: "
                             "the checkpoint is not this run's",
                             dir.string(), kCheckpoint, sim.frame(), record.frames));
+  check_resumable(dir, settings, record, sim);
   if (!o.quiet)
     fmt::print("drape: resuming {} at frame {} of {}\n", dir.string(), sim.frame(), record.frames);
   RunOptions as_run = o;
   as_run.scene = record.scene, as_run.sets = record.sets;
+  as_run.render = record.render, as_run.checkpoint_every = record.checkpoint_every;
   FrameWriter writer(as_run, settings, sim, dir, sim.frame());
   return finish_run(as_run, settings, sim, writer, sim.frame() + 1, record.frames, dir, identity);
 }
@@ -285,11 +369,13 @@ int run(const RunOptions& given) {
   RunOptions o = given;
   if (!o.formats.empty()) o.sets.push_back("output.formats=" + o.formats);  // kept in run.toml
   if (!o.resume.empty()) return resume(o);
+  if (o.checkpoint_every < 0) o.checkpoint_every = kDefaultCheckpointEvery;
   Settings settings = load_scene(o.scene, parse_overrides(o.sets));
   const int frames = o.frames > 0 ? o.frames : settings.simulation.frame_count();
   const fs::path dir = output_dir(o, settings);
   Simulation sim(settings);  // validates the model before anything is written
   check_cache_sizes(settings, sim.model().particle_count, frames);
+  const FolderLock lock(dir, true);  // before --force removes anything
   prepare_output(dir, o.force, kRunOutputs);
   if (!o.quiet)
     fmt::print("drape: {} ({}), {} particles, {} springs, {} frames at {} fps, dt = {:.3g} s, {}\n",
@@ -299,8 +385,8 @@ int run(const RunOptions& given) {
   write_record(o, settings, frames, dir);
   FrameWriter writer(o, settings, sim, dir);
   writer.write(0);
-  const std::string identity =
-      run_identity(settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string(), o.sets);
+  const std::string identity = run_identity(
+      settings.base_dir.empty() ? o.scene : fs::absolute(o.scene).string(), o.sets, settings);
   return finish_run(o, settings, sim, writer, 1, frames, dir, identity);
 }
 

@@ -81,6 +81,9 @@ class CacheWriter {
   // Drops the frames after `last_frame` (0-based) from an earlier run's spool in the same
   // folder and continues it (a resumed run). False when there is no such spool.
   bool resume(int last_frame);
+  // Puts the frames added so far on disk (a run does before each checkpoint, so that a killed
+  // run's spool holds every frame up to it). Throws Error(kIo).
+  void flush();
   int frames() const;
   // Writes every format's file (atomically: .part, then renamed) and removes the spool;
   // returns the paths written. Throws Error(kIo).

@@ -25,10 +25,20 @@ bool triangle_intact(const Model& model, const State& state, std::size_t t);
 class CsvFile {
  public:
   CsvFile(const std::string& path, const char* header);
-  // Continues an existing file, as a resumed run does: the rows whose `column` (a frame number)
-  // is above `last_frame` are dropped (a killed run may have written past its checkpoint), the
-  // rest kept, and new rows appended. A missing file is started anew.
-  CsvFile(const std::string& path, const char* header, int column, int last_frame);
+  // What a resumed run's file must hold: `rows` rows whose field `column` (a frame number) is at
+  // most `last_frame`, the checkpoint's frame; with `one_per_frame`, frames 0, 1, ... in order.
+  struct Resume {
+    int column = 0;
+    int last_frame = 0;
+    std::size_t rows = 0;
+    bool one_per_frame = true;
+  };
+  // Continues an existing file, as a resumed run does: the rows past the checkpoint's frame are
+  // dropped (a killed run may have written past it), the rest kept, and new rows appended.
+  // Throws Error(kInput), touching nothing, when the file is missing or its rows are not the
+  // ones the checkpoint needs (check_resumable says so without writing).
+  CsvFile(const std::string& path, const char* header, const Resume& resume);
+  static void check_resumable(const std::string& path, const char* header, const Resume& resume);
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
@@ -44,7 +54,12 @@ class CsvFile {
 class StatsWriter {
  public:
   explicit StatsWriter(const std::string& path) : csv_(path, header()) {}
-  StatsWriter(const std::string& path, int last_frame) : csv_(path, header(), 0, last_frame) {}
+  StatsWriter(const std::string& path, int last_frame)
+      : csv_(path, header(), resume_rows(last_frame)) {}
+  // Frames 0 .. last_frame, one row each.
+  static CsvFile::Resume resume_rows(int last_frame) {
+    return {0, last_frame, std::size_t(last_frame) + 1, true};
+  }
   void write(const FrameStats& s);
   static const char* header();
 
@@ -59,7 +74,7 @@ class ReactionsWriter {
   explicit ReactionsWriter(const std::string& path, const std::vector<std::string>& names)
       : csv_(path, header(names).c_str()) {}
   ReactionsWriter(const std::string& path, const std::vector<std::string>& names, int last_frame)
-      : csv_(path, header(names).c_str(), 0, last_frame) {}
+      : csv_(path, header(names).c_str(), StatsWriter::resume_rows(last_frame)) {}
   void write(int frame, double time, const Reactions& r);
   static std::string header(const std::vector<std::string>& names);
 
@@ -73,7 +88,10 @@ class TearWriter {
   explicit TearWriter(const std::string& path) : csv_(path, header()) {}
   // Continues a resumed run's file: `tears` rows (those of frames up to `last_frame`) are in it.
   TearWriter(const std::string& path, int last_frame, std::size_t tears)
-      : csv_(path, header(), 1, last_frame), written_(tears) {}
+      : csv_(path, header(), resume_rows(last_frame, tears)), written_(tears) {}
+  static CsvFile::Resume resume_rows(int last_frame, std::size_t tears) {
+    return {1, last_frame, tears, false};
+  }
   void write(const std::vector<TearEvent>& tears);  // the rows not written yet
   static const char* header();
 
@@ -102,6 +120,9 @@ struct RunRecord {
   int frames = 0;                 // frames 0 .. frames were computed
   int every = 1;                  // an OBJ every `every` frames
   int fps = 60;                   // frames per second of simulated time
+  std::string fingerprint;        // Settings::fingerprint of the scene as run ("" = unknown)
+  bool render = false;            // --render: a picture of every written frame, and a video
+  int checkpoint_every = 30;      // --checkpoint-every (0 = none)
 };
 // Throws Error(kIo).
 void write_run_record(const std::string& path, const RunRecord& record);

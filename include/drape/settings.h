@@ -223,6 +223,9 @@ struct Settings {
   std::string description;     // one line, shown by `drape scenes`
   std::string source;          // where it came from, for messages ("scenes/drape.toml")
   std::string base_dir;        // folder that relative paths resolve against ("" = built-in)
+  // What the scene says, as 16 hex digits: FNV-1a 64 of its TOML after the overrides and of the
+  // meshes it reads. A resumed run compares it, so that an edited scene file is noticed.
+  std::string fingerprint;
   SimulationSettings simulation;
   ClothSettings cloth;
   MaterialSettings material;

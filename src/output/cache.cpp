@@ -137,6 +137,10 @@ int CacheWriter::frames() const {
   return spool_->frames();
 }
 
+void CacheWriter::flush() {
+  spool_->flush();
+}
+
 bool CacheWriter::resume(int last_frame) {
   return spool_->resume(last_frame);
 }

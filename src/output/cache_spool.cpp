@@ -125,6 +125,11 @@ bool CacheSpool::resume(int last_frame) {
   return frames() == last_frame + 1;
 }
 
+void CacheSpool::flush() {
+  if (file_ && std::fflush(file_) != 0)
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+}
+
 void CacheSpool::close_for_reading() {
   const bool ok = file_ && std::fclose(file_) == 0;
   file_ = nullptr;

@@ -37,6 +37,7 @@ class CacheSpool {
   // Keeps the frames 0..last_frame of an earlier spool at the same path; false if none.
   bool resume(int last_frame);
   void close_for_reading();  // flushes; throws Error(kIo) if the spool could not be written
+  void flush();              // the records so far on disk; throws Error(kIo)
   void remove();             // deletes the spool file
 
   // What the formats read.

@@ -105,29 +105,60 @@ CsvFile::CsvFile(const std::string& path, const char* header) : path_(path) {
   flush();
 }
 
-CsvFile::CsvFile(const std::string& path, const char* header, int column, int last_frame)
-    : path_(path) {
+namespace {
+
+// The header and the rows of a resumed run's file that its checkpoint covers (field `column`, a
+// frame number, at most `last_frame`). `rows` counts them; `one_per_frame`: they must be the
+// frames 0, 1, ... in order. Throws Error(kInput) when the file is missing, another file, or
+// holds other rows than the checkpoint needs: then the folder is not the checkpoint's.
+std::string kept_rows(const std::string& path, const char* header, const CsvFile::Resume& r) {
+  const auto refuse = [&](const std::string& what) {
+    throw Error(ErrorKind::kInput,
+                fmt::format("{}: {}, where the checkpoint (frame {}) needs {} row{}{}: the "
+                            "folder is not the one the checkpoint was written in (a file was "
+                            "deleted, cut or replaced, or the checkpoint comes from another run), "
+                            "so it cannot be resumed",
+                            path, what, r.last_frame, r.rows, r.rows == 1 ? "" : "s",
+                            r.one_per_frame ? fmt::format(" (frames 0 to {})", r.last_frame)
+                                            : std::string()));
+  };
   std::ifstream in(path);
+  if (!in) refuse("missing");
   std::string kept = std::string(header) + "\n", line;
-  if (in && std::getline(in, line)) {
-    if (line != header)
-      throw Error(ErrorKind::kIo, fmt::format("{}: not the file this run wrote (its header is "
-                                              "'{}'); move it away to resume",
-                                              path, line));
-    while (std::getline(in, line)) {
-      std::size_t at = 0;  // where field `column` starts
-      for (int c = 0; c < column && at < line.size(); ++c) {
-        const std::size_t comma = line.find(',', at);
-        at = comma == std::string::npos ? line.size() : comma + 1;
-      }
-      if (at >= line.size()) break;
-      char* end = nullptr;
-      const long frame = std::strtol(line.c_str() + at, &end, 10);
-      if (end == line.c_str() + at || frame > last_frame) break;  // a cut-off or later row
-      kept += line + "\n";
+  if (!std::getline(in, line) || line != header)
+    throw Error(ErrorKind::kInput, fmt::format("{}: not the file this run wrote (its header is "
+                                               "'{}'); move it away to resume",
+                                               path, line));
+  std::size_t count = 0;
+  while (std::getline(in, line)) {
+    std::size_t at = 0;  // where field `column` starts
+    for (int c = 0; c < r.column && at < line.size(); ++c) {
+      const std::size_t comma = line.find(',', at);
+      at = comma == std::string::npos ? line.size() : comma + 1;
     }
+    if (at >= line.size()) break;
+    char* end = nullptr;
+    const long frame = std::strtol(line.c_str() + at, &end, 10);
+    if (end == line.c_str() + at || frame > r.last_frame) break;  // a cut-off or later row
+    if (r.one_per_frame && frame != long(count))
+      refuse(fmt::format("has frame {} in row {}", frame, count + 1));
+    kept += line + "\n";
+    ++count;
   }
-  in.close();
+  if (count != r.rows)
+    refuse(count == 0 ? std::string("has no rows up to that frame")
+                      : fmt::format("has {} row{} up to that frame", count, count == 1 ? "" : "s"));
+  return kept;
+}
+
+}  // namespace
+
+void CsvFile::check_resumable(const std::string& path, const char* header, const Resume& r) {
+  (void)kept_rows(path, header, r);
+}
+
+CsvFile::CsvFile(const std::string& path, const char* header, const Resume& r) : path_(path) {
+  const std::string kept = kept_rows(path, header, r);
   // The kept rows go to a new file renamed over the old one, so a kill here loses nothing.
   const std::string part = path + ".part";
   std::FILE* f = std::fopen(part.c_str(), "wb");

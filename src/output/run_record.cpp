@@ -28,7 +28,9 @@ std::string read_text(const std::string& path) {
 }  // namespace
 
 void write_run_record(const std::string& path, const RunRecord& r) {
-  toml::table t{{"scene", r.scene}, {"frames", r.frames}, {"every", r.every}, {"fps", r.fps}};
+  toml::table t{{"scene", r.scene}, {"frames", r.frames}, {"every", r.every},
+                {"fps", r.fps},     {"render", r.render}, {"checkpoint_every", r.checkpoint_every}};
+  if (!r.fingerprint.empty()) t.insert("fingerprint", r.fingerprint);
   if (!r.sets.empty()) {
     toml::array sets;
     for (const std::string& s : r.sets) sets.push_back(s);
@@ -67,6 +69,13 @@ RunRecord read_run_record(const std::string& path) {
   reader.read("frames", r.frames, detail::Range::closed(0, 1e9));
   reader.read("every", r.every, detail::Range::closed(1, 1e9));
   reader.read("fps", r.fps, detail::Range::closed(1, 1e6));
+  reader.read("fingerprint", r.fingerprint);
+  if (!r.fingerprint.empty() &&
+      (r.fingerprint.size() != 16 ||
+       r.fingerprint.find_first_not_of("0123456789abcdef") != std::string::npos))
+    reader.fail("fingerprint", "must be 16 hexadecimal digits, as drape run writes it");
+  reader.read("render", r.render);
+  reader.read("checkpoint_every", r.checkpoint_every, detail::Range::closed(0, 1e9));
   reader.finish();
   return r;
 }

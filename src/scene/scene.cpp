@@ -59,6 +59,26 @@ std::vector<const toml::table*> table_array(const toml::table& root, const std::
   return out;
 }
 
+void hash_bytes(std::uint64_t& h, std::string_view bytes) {
+  for (const char c : bytes) h = (h ^ std::uint8_t(c)) * 1099511628211ull;
+}
+
+// FNV-1a 64 of the scene's table (toml++ prints keys in order, so equal scenes print equally)
+// and of each mesh file it names, as 16 hex digits.
+std::string fingerprint(const toml::table& root, const Settings& s) {
+  std::uint64_t h = 14695981039346656037ull;
+  std::ostringstream text;
+  text << root;
+  hash_bytes(h, text.str());
+  std::vector<std::string> meshes = {s.cloth.mesh};
+  for (const ColliderSettings& c : s.colliders) meshes.push_back(c.mesh);
+  for (const std::string& m : meshes) {
+    hash_bytes(h, "\nmesh " + m + "\n");
+    if (!m.empty()) hash_bytes(h, read_asset(s.base_dir, m, s.source));
+  }
+  return fmt::format("{:016x}", h);
+}
+
 void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
                           const Settings& s) {
   try {
@@ -493,6 +513,12 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
                          const std::string& name, const std::string& base_dir,
                          const std::vector<Override>& overrides) {
   toml::table root = detail::parse_toml(toml_text, source);
+  // A fabric chosen with --set cloth.material is the whole material: the scene's [material]
+  // gives way to it (its keys would shadow the fabric's one by one), and only --set
+  // material.KEY tunes it further.
+  if (std::any_of(overrides.begin(), overrides.end(),
+                  [](const Override& o) { return o.path == "cloth.material"; }))
+    root.erase("material");
   for (const Override& o : overrides) apply_override(root, o);
 
   Settings s;
@@ -526,6 +552,7 @@ Settings load_scene_text(std::string_view toml_text, const std::string& source,
   read_render(section_table(root, "render", source), source, s.render);
   check_inextensible(root, s);
   check_grid_memory(root, s);
+  s.fingerprint = detail::fingerprint(root, s);
   return s;
 }
 

@@ -129,6 +129,27 @@ void Splitter::support_of(const Model& m, Ref r, std::vector<std::int32_t>& out)
           out.push_back(tw / 3);
         }
       }
+  if (out.empty() && n == 2) {
+    // A skip-one bending spring (the report's): its ends are neighbours of a middle particle.
+    // Its support is that particle's fan, so that a cut through the middle particle across the
+    // spring parts it, and one along it leaves each side its share.
+    const auto rest = [&m](std::int32_t i) { return Vec3(m.rest_x[i], m.rest_y[i], m.rest_z[i]); };
+    const Vec3 mid = 0.5 * (rest(p[0]) + rest(p[1]));
+    std::int32_t middle = -1;
+    for (std::int32_t t : fan_[std::size_t(p[0])])
+      for (int c = 0; c < 3; ++c) {
+        const std::int32_t q = m.triangles[3 * std::size_t(t) + std::size_t(c)];
+        if (q == p[0] || q == p[1]) continue;
+        const auto& around = fan_[std::size_t(q)];
+        const bool next_to_end = std::any_of(around.begin(), around.end(), [&](std::int32_t u) {
+          return holds(std::size_t(u), p[1]);
+        });
+        if (next_to_end &&
+            (middle < 0 || (rest(q) - mid).squaredNorm() < (rest(middle) - mid).squaredNorm()))
+          middle = q;
+      }
+    if (middle >= 0) out = fan_[std::size_t(middle)];
+  }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
 }
