@@ -95,6 +95,85 @@ TEST(ObjReader, RefusesNonFiniteAndAbsurdlyLargeCoordinates) {
   EXPECT_NE(obj_error("vt nan 0\n" + tetrahedron()).find("t.obj:1:"), std::string::npos);
 }
 
+// The message read_obj_file gives for the file at `path`, named `who`, or "" when it reads; and
+// in `seconds` how long it took.
+std::string obj_file_error(const std::string& path, const std::string& who, double& seconds) {
+  const auto begin = std::chrono::steady_clock::now();
+  std::string message;
+  try {
+    (void)detail::read_obj_file(path, who);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    message = e.what();
+  }
+  seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return message;
+}
+
+// `truncate -s 3G big.obj`: all NUL bytes, no disk used. It was read whole (and copied) for a
+// minute and more; it is refused before a byte is read, and one under the size limit at its
+// first line.
+TEST(ObjReader, RefusesASparse3GbFileWithinASecondNamingTheFile) {
+  const std::string dir = scratch_dir("obj_sparse");
+  const std::string big = dir + "/big.obj";
+  std::ofstream(big).close();
+  fs::resize_file(big, std::uintmax_t(3) << 30);
+  double seconds = 0.0;
+  std::string e = obj_file_error(big, "big.obj", seconds);
+  EXPECT_LT(seconds, 1.0);
+  EXPECT_NE(e.find("big.obj: 3 GiB, past the 1 GiB"), std::string::npos) << e;
+  fs::resize_file(big, std::uintmax_t(900) << 20);  // under the limit: its first byte is NUL
+  e = obj_file_error(big, "big.obj", seconds);
+  EXPECT_LT(seconds, 1.0);
+  EXPECT_NE(e.find("big.obj:1: a NUL byte"), std::string::npos) << e;
+  // The same file as a scene's collider: exit status 2, naming the key and the file.
+  write_text(dir + "/s.toml",
+             "[cloth]\ngrid = [10, 10]\n[[collider]]\ntype = \"mesh\"\nmesh = \"big.obj\"\n");
+  const auto begin = std::chrono::steady_clock::now();
+  const CliResult r = run_cli(fmt::format("info {}/s.toml", dir));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(), 2.0);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("collider[0].mesh"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("big.obj:1: a NUL byte"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(ObjReader, RefusesBinaryDataLongLinesAndTextWithNoVertexAtTheirLine) {
+  std::string e = obj_error(tetrahedron() + "# a comment\nf 1 2" + '\0' + " 3\n");
+  EXPECT_NE(e.find("t.obj:10: a NUL byte"), std::string::npos) << e;
+  e = obj_error(tetrahedron() + std::string(detail::kMaxObjLine + 1, 'x') + "\n");
+  EXPECT_NE(e.find("t.obj:9: a line longer than 1 MiB"), std::string::npos) << e;
+  EXPECT_EQ(obj_error(tetrahedron() + "# " + std::string(70000, 'x') + "\n"), "");
+  e = obj_error(std::string(std::size_t(detail::kObjVertexWithin) + 1, '\n') + tetrahedron());
+  EXPECT_NE(e.find("no vertex (v x y z) in the first 64 MiB"), std::string::npos) << e;
+}
+
+// The file is streamed in chunks, lines across their edges; it reads as its text does.
+TEST(ObjReader, AFileReadsAsItsText) {
+  const std::string path = std::string(DRAPE_SOURCE_DIR) + "/assets/table.obj";
+  const detail::TriangleMesh a =
+      detail::parse_obj(detail::read_asset(DRAPE_SOURCE_DIR, "assets/table.obj", "t"), "t.obj");
+  const detail::TriangleMesh b = detail::read_obj_file(path, "t.obj");
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.u, b.u);
+  EXPECT_EQ(a.texcoords, b.texcoords);
+  std::string text;  // lines that cross the 64 KiB chunks at every offset
+  for (int i = 0; i < 20000; ++i)
+    text +=
+        fmt::format("v {} {} {}{}\n", i % 7, i % 5, i % 3, std::string(std::size_t(i % 13), ' '));
+  text += "f 1 2 3\nf 20000 19999 -3";
+  const std::string dir = scratch_dir("obj_chunks");
+  write_text(dir + "/c.obj", text);
+  const detail::TriangleMesh c = detail::parse_obj(text, "c.obj");
+  const detail::TriangleMesh d = detail::read_obj_file(dir + "/c.obj", "c.obj");
+  ASSERT_EQ(d.positions.size(), 20000u);
+  EXPECT_EQ(c.positions, d.positions);
+  EXPECT_EQ(d.positions[19999], Vec3(19999 % 7, 19999 % 5, 19999 % 3));
+  EXPECT_EQ(c.triangles, d.triangles);
+  EXPECT_EQ(d.triangles, (std::vector<std::int32_t>{0, 1, 2, 19999, 19998, 19997}));
+}
+
 // Every face wound clockwise seen from outside: closed, but inside out.
 TEST(MeshCollider, RefusesAnInsideOutMeshSayingTheFacesAreWoundInward) {
   const std::string dir = scratch_dir("mesh_inside_out");

@@ -206,7 +206,7 @@ class MeshCollider final : public Shape {
  public:
   MeshCollider(const ColliderSettings& c, const ShapeSource& from)
       : pose_{rotation_xyz(c.rotation), c.center} {
-    const TriangleMesh m = parse_obj(read_asset(from.base_dir, c.mesh, from.source), c.mesh);
+    const TriangleMesh m = read_obj_asset(from.base_dir, c.mesh, from.source);
     std::vector<Vec3> v = m.positions;
     for (Vec3& p : v) p *= c.scale;
     mesh_ = std::make_unique<MeshShape>(std::move(v), m.triangles, c.mesh);

@@ -10,13 +10,22 @@
 
 namespace drape::detail {
 
-std::string read_asset(const std::string& base_dir, const std::string& relative_path,
-                       const std::string& who) {
-  namespace fs = std::filesystem;
+namespace {
+
+namespace fs = std::filesystem;
+
+// A scene's asset: the built-in one (its bytes), or the file's path.
+struct Asset {
+  const EmbeddedAsset* embedded = nullptr;
+  fs::path file;
+};
+
+// Throws Error(kInput) for a missing asset, naming `who` for a built-in one.
+Asset find_asset(const std::string& base_dir, const std::string& relative_path,
+                 const std::string& who) {
   if (base_dir.empty() && !fs::path(relative_path).is_absolute()) {
     const std::string normal = fs::path(relative_path).lexically_normal().generic_string();
-    if (const auto* asset = find_embedded_asset(normal))
-      return std::string(reinterpret_cast<const char*>(asset->data), asset->size);
+    if (const auto* asset = find_embedded_asset(normal)) return Asset{asset, {}};
     throw Error(ErrorKind::kInput,
                 fmt::format("{}: no built-in asset '{}' (built-in scenes can only use the meshes "
                             "under scenes/ and assets/)",
@@ -27,11 +36,44 @@ std::string read_asset(const std::string& base_dir, const std::string& relative_
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
     throw Error(ErrorKind::kInput, fmt::format("mesh file '{}' not found", p.string()));
-  std::ifstream in(p, std::ios::binary);
+  return Asset{nullptr, p};
+}
+
+std::string_view embedded_text(const EmbeddedAsset& asset) {
+  return std::string_view(reinterpret_cast<const char*>(asset.data), asset.size);
+}
+
+}  // namespace
+
+std::string read_asset(const std::string& base_dir, const std::string& relative_path,
+                       const std::string& who) {
+  const Asset asset = find_asset(base_dir, relative_path, who);
+  if (asset.embedded) return std::string(embedded_text(*asset.embedded));
+  std::ifstream in(asset.file, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();
-  if (!in) throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", p.string()));
+  if (!in)
+    throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", asset.file.string()));
   return text.str();
+}
+
+void check_asset(const std::string& base_dir, const std::string& relative_path,
+                 const std::string& who) {
+  const Asset asset = find_asset(base_dir, relative_path, who);
+  if (!asset.embedded && !std::ifstream(asset.file, std::ios::binary))
+    throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", asset.file.string()));
+}
+
+TriangleMesh read_obj_asset(const std::string& base_dir, const std::string& relative_path,
+                            const std::string& who) {
+  const Asset asset = find_asset(base_dir, relative_path, who);
+  if (asset.embedded) return parse_obj(embedded_text(*asset.embedded), relative_path);
+  try {
+    return read_obj_file(asset.file.string(), relative_path);
+  } catch (const Error& e) {  // a scene's mesh that cannot be read is bad input, as above
+    if (e.kind() != ErrorKind::kIo) throw;
+    throw Error(ErrorKind::kInput, e.what());
+  }
 }
 
 }  // namespace drape::detail

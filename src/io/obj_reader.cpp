@@ -9,7 +9,11 @@
 #include <cfenv>
 #include <charconv>
 #include <cmath>
-#include <sstream>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <istream>
+#include <streambuf>
 #include <string_view>
 #include <vector>
 
@@ -51,14 +55,90 @@ struct Counts {
   long v = 0, vt = 0, vn = 0;
 };
 
+// The stream's lines, read in chunks: one chunk and one line are held, never the whole text.
+// Refuses (Error(kInput), naming the line) a NUL byte and a line past kMaxObjLine, where they
+// start: what has them is binary data (an image, a disk image, a sparse file), not OBJ text.
+class LineReader {
+ public:
+  LineReader(std::istream& in, const std::string& who) : in_(in), who_(who), chunk_(kChunk) {}
+
+  // The next line, without its '\n'; false at the end. The view lasts until the next call.
+  bool next(std::string_view& line) {
+    line_.clear();
+    bool started = false;
+    for (;;) {
+      if (at_ == end_ && !fill()) break;
+      const char* begin = chunk_.data() + at_;
+      const std::size_t left = end_ - at_;
+      const auto* newline = static_cast<const char*>(std::memchr(begin, '\n', left));
+      const std::size_t take = newline ? std::size_t(newline - begin) : left;
+      check(begin, take);
+      at_ += take + (newline ? 1 : 0), bytes_ += take + (newline ? 1 : 0), started = true;
+      if (newline && line_.empty()) {  // the whole line is in the chunk
+        line = std::string_view(begin, take);
+        ++number_;
+        return true;
+      }
+      line_.append(begin, take);
+      if (newline) break;
+    }
+    if (!started) return false;
+    line = line_;
+    ++number_;
+    return true;
+  }
+  std::size_t number() const { return number_; }   // of the last line given
+  std::uintmax_t bytes() const { return bytes_; }  // read so far
+
+ private:
+  static constexpr std::size_t kChunk = std::size_t(1) << 16;
+
+  bool fill() {
+    in_.read(chunk_.data(), std::streamsize(chunk_.size()));
+    at_ = 0, end_ = std::size_t(in_.gcount());
+    if (in_.bad()) throw Error(ErrorKind::kIo, fmt::format("{}: cannot read the file", who_));
+    return end_ > 0;
+  }
+  // A piece of the line being read: no NUL byte, and the line not too long.
+  void check(const char* piece, std::size_t size) const {
+    if (std::memchr(piece, '\0', size))
+      throw Error(ErrorKind::kInput, fmt::format("{}:{}: a NUL byte: this is binary data, not "
+                                                 "OBJ text",
+                                                 who_, number_ + 1));
+    if (line_.size() + size > kMaxObjLine)
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}:{}: a line longer than {} MiB: this is not OBJ text", who_,
+                              number_ + 1, kMaxObjLine >> 20));
+  }
+
+  std::istream& in_;
+  const std::string& who_;
+  std::vector<char> chunk_;
+  std::size_t at_ = 0, end_ = 0, number_ = 0;
+  std::uintmax_t bytes_ = 0;
+  std::string line_;  // a line that spans chunks
+};
+
+// Back to the stream's start for the next pass.
+void rewind(std::istream& in, const std::string& who) {
+  in.clear();
+  in.seekg(0);
+  if (!in) throw Error(ErrorKind::kIo, fmt::format("{}: cannot read the file again", who));
+}
+
 // The lists `f` lines index into, counted over the whole file (a positive index may refer to an
-// element written later; tinyobjloader allows it).
-Counts count_elements(std::string_view text) {
+// element written later; tinyobjloader allows it). A file with no vertex in its first
+// kObjVertexWithin bytes is refused there.
+Counts count_elements(std::istream& in, const std::string& who) {
   Counts n;
-  for (std::size_t at = 0; at < text.size();) {
-    const std::size_t end = std::min(text.find('\n', at), text.size());
-    const std::vector<std::string_view> w = words(text.substr(at, end - at));
-    at = end + 1;
+  LineReader lines(in, who);
+  for (std::string_view line; lines.next(line);) {
+    const std::vector<std::string_view> w = words(line);
+    if (n.v == 0 && lines.bytes() > kObjVertexWithin)
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}:{}: no vertex (v x y z) in the first {} MiB: this is not an "
+                              "OBJ mesh",
+                              who, lines.number(), kObjVertexWithin >> 20));
     if (w.empty()) continue;
     n.v += w[0] == "v";
     n.vt += w[0] == "vt";
@@ -143,18 +223,14 @@ class NoFloatingPointTraps {
   int traps_;
 };
 
-void check_obj_text(std::string_view text, const std::string& who) {
+void check_obj_text(std::istream& in, const std::string& who, const Counts& total) {
   const NoFloatingPointTraps no_traps;
-  const Counts total = count_elements(text);
   Counts seen;
-  std::size_t line = 0;
-  for (std::size_t at = 0; at < text.size();) {
-    const std::size_t end = std::min(text.find('\n', at), text.size());
-    const std::vector<std::string_view> w = words(text.substr(at, end - at));
-    at = end + 1;
-    ++line;
+  LineReader lines(in, who);
+  for (std::string_view line; lines.next(line);) {
+    const std::vector<std::string_view> w = words(line);
     if (w.empty()) continue;
-    const Where where{who, line};
+    const Where where{who, lines.number()};
     if (w[0] == "v") {
       check_numbers(w, 3, 3, "vertex (v x y z)", " (coordinates are metres)", where);
       ++seen.v;
@@ -189,11 +265,37 @@ void check_obj_text(std::string_view text, const std::string& who) {
   }
 }
 
-}  // namespace
+// A read-only stream over text in memory (std::spanstream is C++23), with the rewind the passes
+// need.
+class TextBuffer : public std::streambuf {
+ public:
+  explicit TextBuffer(std::string_view text) {
+    char* begin = const_cast<char*>(text.data());  // only read: there is no put area
+    setg(begin, begin, begin + text.size());
+  }
 
-TriangleMesh parse_obj(const std::string& text, const std::string& who) {
-  check_obj_text(text, who);
-  std::istringstream stream(text);
+ protected:
+  pos_type seekpos(pos_type pos, std::ios_base::openmode) override {
+    if (pos != pos_type(0)) return pos_type(off_type(-1));
+    setg(eback(), eback(), egptr());
+    return pos;
+  }
+};
+
+[[noreturn]] void too_large(const std::string& who, std::uintmax_t bytes) {
+  throw Error(ErrorKind::kInput,
+              fmt::format("{}: {:.3g} GiB, past the {} GiB limit of an OBJ mesh (is it an OBJ "
+                          "file?)",
+                          who, double(bytes) / double(1u << 30), kMaxObjBytes >> 30));
+}
+
+// Three passes over the stream: the lists' lengths, the check of every line, then
+// tinyobjloader's parse.
+TriangleMesh parse_stream(std::istream& stream, const std::string& who) {
+  const Counts total = count_elements(stream, who);
+  rewind(stream, who);
+  check_obj_text(stream, who, total);
+  rewind(stream, who);
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
@@ -231,7 +333,28 @@ TriangleMesh parse_obj(const std::string& text, const std::string& who) {
       }
     }
   }
+  mesh.texcoords = std::move(attrib.texcoords);
   return mesh;
+}
+
+}  // namespace
+
+TriangleMesh parse_obj(std::string_view text, const std::string& who) {
+  if (text.size() > kMaxObjBytes) too_large(who, text.size());
+  TextBuffer buffer(text);
+  std::istream stream(&buffer);
+  return parse_stream(stream, who);
+}
+
+TriangleMesh read_obj_file(const std::string& path, const std::string& who) {
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (ec)
+    throw Error(ErrorKind::kIo, fmt::format("{}: cannot read the file: {}", who, ec.message()));
+  if (bytes > kMaxObjBytes) too_large(who, bytes);
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw Error(ErrorKind::kIo, fmt::format("{}: cannot read the file", who));
+  return parse_stream(stream, who);
 }
 
 }  // namespace drape::detail

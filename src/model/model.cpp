@@ -71,8 +71,7 @@ namespace {
 void build_mesh(const Settings& s, Model& m) {
   const ClothSettings& c = s.cloth;
   const MaterialSettings& mat = s.material;
-  const detail::TriangleMesh mesh =
-      detail::parse_obj(detail::read_asset(s.base_dir, c.mesh, s.source), c.mesh);
+  const detail::TriangleMesh mesh = detail::read_obj_asset(s.base_dir, c.mesh, s.source);
   const std::size_t n = mesh.positions.size();
   detail::resize_particles(m, n);
   for (std::size_t i = 0; i < n; ++i) {

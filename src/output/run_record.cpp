@@ -25,6 +25,14 @@ std::string read_text(const std::string& path) {
   return text.str();
 }
 
+// An OBJ frame, streamed (read_obj_file); Error(kIo) when there is no such file.
+detail::TriangleMesh read_frame(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: no such file", path));
+  return detail::read_obj_file(path, path);
+}
+
 }  // namespace
 
 void write_run_record(const std::string& path, const RunRecord& r) {
@@ -73,7 +81,7 @@ RunRecord read_run_record(const std::string& path) {
 
 void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
                     std::vector<std::int32_t>& triangles) {
-  detail::TriangleMesh m = detail::parse_obj(read_text(path), path);
+  detail::TriangleMesh m = read_frame(path);
   positions = std::move(m.positions);
   triangles = std::move(m.triangles);
 }

@@ -62,7 +62,7 @@ std::vector<const toml::table*> table_array(const toml::table& root, const std::
 void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
                           const Settings& s) {
   try {
-    (void)read_asset(s.base_dir, path, s.source);
+    check_asset(s.base_dir, path, s.source);
   } catch (const Error& e) {
     r.fail(key, e.what());
   }

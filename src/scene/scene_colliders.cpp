@@ -96,7 +96,7 @@ void read_mesh(TableReader& r, const Settings& s, ColliderSettings& c) {
   r.read("rotation", c.rotation);
   check_readable_asset(r, "mesh", c.mesh, s);
   try {
-    const TriangleMesh mesh = parse_obj(read_asset(s.base_dir, c.mesh, s.source), c.mesh);
+    const TriangleMesh mesh = read_obj_asset(s.base_dir, c.mesh, s.source);
     check_closed_mesh(mesh.positions, mesh.triangles, c.mesh);
   } catch (const Error& e) {
     r.fail("mesh", e.what());
@@ -116,7 +116,7 @@ void read_sphere(TableReader& r, const Settings& s, ColliderSettings& c) {
     r.fail("mesh", "give either `mesh` or `center` and `radius`, not both");
   check_readable_asset(r, "mesh", c.mesh, s);
   const std::string who = c.mesh;
-  const TriangleMesh mesh = parse_obj(read_asset(s.base_dir, c.mesh, s.source), who);
+  const TriangleMesh mesh = read_obj_asset(s.base_dir, c.mesh, s.source);
   SphereFit fit;
   if (!fit_sphere(mesh.positions, fit))
     r.fail("mesh",
