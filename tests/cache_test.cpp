@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -61,7 +62,7 @@ std::string write_all(const std::string& name, const Frames& fr) {
   CacheWriter w(dir, {CacheFormat::kPc2, CacheFormat::kMdd, CacheFormat::kGlb, CacheFormat::kUsda},
                 60.0);
   for (std::size_t f = 0; f < fr.positions.size(); ++f)
-    w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+    w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
   EXPECT_EQ(w.finish().size(), 4u);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "cloth.spool.part"));
   return dir;
@@ -70,6 +71,12 @@ std::string write_all(const std::string& name, const Frames& fr) {
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::uint32_t at_word(const std::string& bytes, std::size_t offset) {
+  std::uint32_t u;
+  std::memcpy(&u, bytes.data() + offset, 4);
+  return u;
 }
 
 template <class T>
@@ -102,7 +109,7 @@ TEST(Cache, Pc2SampleRateIsTheRunsFramesPerSample) {
   const std::string dir = scratch_dir("cache_pc2_rate");
   CacheWriter w(dir, {CacheFormat::kPc2}, 20.0, 3);
   for (std::size_t f = 0; f < fr.positions.size(); ++f)
-    w.add_frame(double(f) / 20.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+    w.add_frame(double(f) / 20.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
   w.finish();
   const std::string b = read_bytes(dir + "/cloth.pc2");
   EXPECT_EQ(at<float>(b, 24), 3.0f);
@@ -227,6 +234,95 @@ TEST(Cache, RunAndExportWriteTheSameCaches) {
   EXPECT_NE(bad.output.find("unknown format 'fbx'"), std::string::npos) << bad.output;
 }
 
+// The frames' files of a run folder, and its run.toml, copied to a new folder.
+std::string copy_obj_frames(const std::string& from, const std::string& name) {
+  const std::string to = scratch_dir(name);
+  for (const auto& entry : fs::directory_iterator(from))
+    if (entry.path().extension() == ".obj" || entry.path().filename() == "run.toml")
+      fs::copy_file(entry.path(), fs::path(to) / entry.path().filename());
+  return to;
+}
+
+// Float arrays that must agree to float precision; any other word (an index) exactly.
+void expect_same_words(const std::string& a, const std::string& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  std::size_t differ = 0;
+  for (std::size_t at = 0; at + 4 <= a.size(); at += 4) {
+    const std::uint32_t x = at_word(a, at), y = at_word(b, at);
+    if (x == y) continue;
+    const float fx = std::bit_cast<float>(x), fy = std::bit_cast<float>(y);
+    const bool numbers = std::isnormal(fx) || std::isnormal(fy);  // not an index's bits
+    if (!numbers || std::abs(fx - fy) > 1e-5f) {
+      ADD_FAILURE() << what << ": byte " << at << ": " << fx << " vs " << fy;
+      if (++differ > 5) return;
+    }
+  }
+}
+
+// The floats of the text after `key` up to the next ']' ("[(x, y), ...]").
+std::vector<float> usd_list(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) return {};
+  std::string list = text.substr(at + key.size(), text.find(']', at) - at - key.size());
+  for (char& c : list)
+    if (c == '(' || c == ')' || c == ',' || c == '[') c = ' ';
+  std::istringstream in(list);
+  std::vector<float> out;
+  for (float v; in >> v;) out.push_back(v);
+  return out;
+}
+
+void expect_near(const std::vector<float>& a, const std::vector<float>& b,
+                 const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_NEAR(a[i], b[i], 1e-5) << what << ": value " << i;
+}
+
+// A torn run's caches, written again by `drape export` from a copy of its OBJ frames, are the
+// run's own: the same vertices (those split by the tear follow the vertex each came from), the
+// same topology, the texture coordinates in the glTF and the USD.
+TEST(Cache, ExportOfTornObjFramesGivesTheRunsOwnCaches) {
+  const std::string run = scratch_dir("cache_torn_run");
+  const CliResult r =
+      run_cli(fmt::format("run rip --out {} --quiet --frames 60 --set cloth.grid=[22,22] --set "
+                          "simulation.solver=xpbd --format obj,pc2,glb,usda",
+                          run));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string copy = copy_obj_frames(run, "cache_torn_export");
+  const CliResult e = run_cli(fmt::format("export {} --format pc2,glb,usda", copy));
+  ASSERT_EQ(e.code, 0) << e.output;
+  std::vector<Vec3> first, later;
+  std::vector<std::int32_t> triangles;
+  read_obj_frame(run + "/frame_0000.obj", first, triangles);
+  read_obj_frame(run + "/frame_0040.obj", later, triangles);
+  const std::string pc2 = read_bytes(run + "/cloth.pc2");
+  ASSERT_GT(std::size_t(at<std::int32_t>(pc2, 16)), later.size());  // it tears after frame 40
+  ASSERT_GT(later.size(), first.size());
+  expect_same_words(read_bytes(copy + "/cloth.pc2"), pc2, "cloth.pc2");
+  // glTF: the JSON prints bounds in shortest form, so the BIN chunks are compared.
+  const std::string glb = read_bytes(run + "/cloth.glb"), again = read_bytes(copy + "/cloth.glb");
+  auto bin = [](const std::string& g) { return g.substr(20 + at<std::uint32_t>(g, 12) + 8); };
+  EXPECT_NE(again.find("\"TEXCOORD_0\""), std::string::npos);
+  expect_same_words(bin(again), bin(glb), "cloth.glb");
+  const std::string usda = read_bytes(run + "/cloth.usda"),
+                    usda2 = read_bytes(copy + "/cloth.usda");
+  const auto indices = [](const std::string& t) {
+    const std::size_t at = t.find("faceVertexIndices");
+    return t.substr(at, t.find(']', at) - at);
+  };
+  EXPECT_EQ(indices(usda2), indices(usda));
+  const std::vector<float> st = usd_list(usda, "primvars:st = ");
+  ASSERT_EQ(st.size(), 2u * std::size_t(at<std::int32_t>(pc2, 16)));
+  expect_near(usd_list(usda2, "primvars:st = "), st, "primvars:st");
+  for (int f = 0; f <= 60; ++f) {
+    expect_near(usd_samples(usda2, "cloth", "points", f), usd_samples(usda, "cloth", "points", f),
+                fmt::format("points at frame {}", f));
+    expect_near(usd_samples(usda2, "cloth", "normals", f), usd_samples(usda, "cloth", "normals", f),
+                fmt::format("normals at frame {}", f));
+  }
+}
+
 // A killed run leaves its spool; a resumed one cuts it back to the checkpoint and goes on: the
 // caches end as an uninterrupted run's.
 TEST(Cache, ResumedSpoolGivesTheSameFiles) {
@@ -236,14 +332,14 @@ TEST(Cache, ResumedSpoolGivesTheSameFiles) {
   {
     CacheWriter killed(dir, {CacheFormat::kPc2}, 60.0);
     for (std::size_t f = 0; f < 3; ++f)  // all three frames spooled, then "killed"
-      killed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+      killed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
   }
   ASSERT_TRUE(fs::exists(dir + "/cloth.spool.part"));
   CacheWriter resumed(dir, {CacheFormat::kPc2}, 60.0);
   ASSERT_TRUE(resumed.resume(0));  // the checkpoint was at frame 0
   EXPECT_EQ(resumed.frames(), 1);
   for (std::size_t f = 1; f < 3; ++f)
-    resumed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], fr.colliders[f]);
+    resumed.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
   resumed.finish();
   EXPECT_EQ(read_bytes(dir + "/cloth.pc2"), whole);
   CacheWriter none(scratch_dir("cache_no_spool"), {CacheFormat::kPc2}, 60.0);

@@ -88,6 +88,7 @@ int export_run(const ExportOptions& o) {
                                                dir.string()));
   std::vector<Vec3> positions;
   std::vector<std::int32_t> triangles;
+  std::vector<float> uv;  // 2 per vertex: how a torn vertex's source is found, as in the run
   read_obj_frame((dir / frame_file_name(frames.front())).string(), positions, triangles);
   check_cache_sizes(settings, positions.size(), frames.back());
   CacheWriter writer(dir.string(), formats_of(settings.output.caches),
@@ -97,9 +98,9 @@ int export_run(const ExportOptions& o) {
   Progress progress(int(frames.size()), true);
   int done = 0;
   for (int f : frames) {
-    read_obj_frame((dir / frame_file_name(f)).string(), positions, triangles);
+    read_obj_frame((dir / frame_file_name(f)).string(), positions, triangles, uv);
     const double t = double(f) / double(record.fps);
-    writer.add_frame(t, positions, triangles, colliders.at(t));
+    writer.add_frame(t, positions, triangles, uv, colliders.at(t));
     progress.update(++done);
   }
   progress.finish();

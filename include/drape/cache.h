@@ -74,9 +74,11 @@ class CacheWriter {
   // by texture coordinate, then position. Throws Error(kIo).
   void add_frame(double time, const Model& model, const State& state,
                  const std::vector<CacheMesh>& colliders);
-  // A frame from positions and faces (an OBJ frame). New vertices: the nearest older vertex.
+  // A frame from positions, faces and texture coordinates (an OBJ frame; `uv`: 2 per vertex,
+  // or empty). New vertices find their source as the simulation's do: by texture coordinate,
+  // then position (without uv: the nearest older vertex).
   void add_frame(double time, const std::vector<Vec3>& positions,
-                 const std::vector<std::int32_t>& triangles,
+                 const std::vector<std::int32_t>& triangles, const std::vector<float>& uv,
                  const std::vector<CacheMesh>& colliders);
   // Drops the frames after `last_frame` (0-based) from an earlier run's spool in the same
   // folder and continues it (a resumed run). False when there is no such spool.

@@ -112,6 +112,11 @@ RunRecord read_run_record(const std::string& path);
 // missing file, Error(kInput) for a malformed one.
 void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
                     std::vector<std::int32_t>& triangles);
+// The same, and `uv`: each vertex's texture coordinate (2 per vertex). A frame with one vt line
+// per vertex (write_obj's layout) gives vertex i the i-th, so that a vertex no intact face uses
+// keeps its own; another gives each vertex the first vt a face pairs it with, else (0, 0).
+void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
+                    std::vector<std::int32_t>& triangles, std::vector<float>& uv);
 
 // The name of frame `frame`'s OBJ inside the output folder ("frame_0042.obj").
 std::string frame_file_name(int frame);

@@ -163,14 +163,13 @@ void CacheWriter::add_frame(double time, const Model& m, const State& s,
 
 void CacheWriter::add_frame(double time, const std::vector<Vec3>& positions,
                             const std::vector<std::int32_t>& triangles,
-                            const std::vector<CacheMesh>& colliders) {
+                            const std::vector<float>& uv, const std::vector<CacheMesh>& colliders) {
   Scratch& w = *scratch_;
   w.xyz.resize(3 * positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i)
     for (int k = 0; k < 3; ++k) w.xyz[3 * i + std::size_t(k)] = float(positions[i][k]);
-  w.uv.clear();
-  w.finder.find(w.xyz, w.uv, frames() ? spool_->vertices() : positions.size(), w.parents);
-  spool_->add(time, w.xyz, w.parents, triangles, w.uv, colliders);
+  w.finder.find(w.xyz, uv, frames() ? spool_->vertices() : positions.size(), w.parents);
+  spool_->add(time, w.xyz, w.parents, triangles, uv, colliders);
 }
 
 std::vector<std::string> CacheWriter::finish() {

@@ -86,4 +86,18 @@ void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
   triangles = std::move(m.triangles);
 }
 
+void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
+                    std::vector<std::int32_t>& triangles, std::vector<float>& uv) {
+  detail::TriangleMesh m = read_frame(path);
+  const std::size_t n = m.positions.size();
+  if (m.texcoords.size() == 2 * n) {
+    uv = std::move(m.texcoords);
+  } else {
+    uv.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) uv[2 * i] = float(m.u[i]), uv[2 * i + 1] = float(m.v[i]);
+  }
+  positions = std::move(m.positions);
+  triangles = std::move(m.triangles);
+}
+
 }  // namespace drape
