@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <bit>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -232,6 +233,53 @@ TEST(Cache, RunAndExportWriteTheSameCaches) {
   const CliResult bad = run_cli(fmt::format("export {} --format fbx", dir));
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("unknown format 'fbx'"), std::string::npos) << bad.output;
+}
+
+// A full disk: each cache's .part and the spool lead to /dev/full (through a link, as fopen
+// follows it). The message is the disk's ("No space left on device"), both when the 1 MiB
+// buffer fills during a write and when only the final flush fails, never an errno left over
+// from an earlier call.
+TEST(Cache, AFullDiskSaysNoSpaceLeftOnDevice) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::string no_space = std::strerror(ENOSPC);
+  Frames big;  // 100 000 vertices: 1.2 MB a frame, past the buffer
+  std::vector<Vec3> many(100000, Vec3(0.5, 1.0, 0.25));
+  big.positions = {many, many};
+  big.triangles = {{0, 1, 2}, {0, 1, 2}};
+  big.colliders = {{}, {}};
+  for (const Frames& fr : {make_frames(), big})
+    for (CacheFormat format :
+         {CacheFormat::kPc2, CacheFormat::kMdd, CacheFormat::kGlb, CacheFormat::kUsda}) {
+      const std::string dir = scratch_dir("cache_full_disk");
+      const std::string file = cache_file_name(format);
+      fs::create_symlink("/dev/full", fs::path(dir) / (file + ".part"));
+      CacheWriter w(dir, {format}, 60.0);
+      for (std::size_t f = 0; f < fr.positions.size(); ++f)
+        w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
+      try {
+        w.finish();
+        ADD_FAILURE() << file << ": a write to a full disk succeeded";
+      } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(e.kind(), ErrorKind::kIo);
+        EXPECT_NE(what.find(file + ": write failed: " + no_space), std::string::npos) << what;
+      }
+      EXPECT_FALSE(fs::exists(fs::symlink_status(fs::path(dir) / (file + ".part"))));
+    }
+  // The spool: its last frames are written when it is closed, before the caches are assembled.
+  const Frames fr = make_frames();
+  const std::string dir = scratch_dir("cache_full_spool");
+  fs::create_symlink("/dev/full", fs::path(dir) / "cloth.spool.part");
+  CacheWriter w(dir, {CacheFormat::kPc2}, 60.0);
+  for (std::size_t f = 0; f < fr.positions.size(); ++f)
+    w.add_frame(double(f) / 60.0, fr.positions[f], fr.triangles[f], {}, fr.colliders[f]);
+  try {
+    w.finish();
+    ADD_FAILURE() << "a spool on a full disk was read back";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("cloth.spool.part: write failed: " + no_space), std::string::npos) << what;
+  }
 }
 
 // The frames' files of a run folder, and its run.toml, copied to a new folder.

@@ -45,6 +45,12 @@ std::uint64_t uv_key(float u, float v) {
   return (std::uint64_t(a) << 32) | b;
 }
 
+// The error of a stream whose error flag a format writer's unchecked writes set: errno as the
+// failing write left it (cleared before the writer ran), or an input/output error when unset.
+std::string last_write_error() {
+  return std::strerror(errno != 0 ? errno : EIO);
+}
+
 float squared_distance(const std::vector<float>& p, std::size_t a, std::size_t b) {
   float d = 0.0f;
   for (std::size_t k = 0; k < 3; ++k)
@@ -183,19 +189,25 @@ std::vector<std::string> CacheWriter::finish() {
       throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", part, std::strerror(errno)));
     std::vector<char> buffer(1 << 20);
     std::setvbuf(f, buffer.data(), _IOFBF, buffer.size());
-    bool ok = true;
     std::string why;
+    errno = 0;  // so that a write that fails reports its own error (last_write_error)
     try {
       entry(format).write(f, *spool_);
-      ok = !std::ferror(f);
-      why = std::strerror(errno);
     } catch (const Error& e) {
-      ok = false, why = e.what();
+      why = e.what();
+    } catch (const std::exception& e) {  // fmt::print's own, when a write fails
+      why = std::ferror(f) ? last_write_error() : e.what();
     }
-    ok = std::fclose(f) == 0 && ok;
+    // The buffer holds up to 1 MiB, so a full disk often shows only when it is flushed: errno
+    // is read right after the call that failed, never later (it keeps whatever an earlier call
+    // left, such as a stat's "No such file or directory").
+    if (why.empty() && std::ferror(f)) why = last_write_error();
+    if (why.empty() && std::fflush(f) != 0) why = std::strerror(errno);
+    if (std::fclose(f) != 0 && why.empty()) why = std::strerror(errno);
     std::error_code ec;
-    if (ok) std::filesystem::rename(part, path, ec);
-    if (!ok || ec) {
+    if (why.empty()) std::filesystem::rename(part, path, ec);
+    if (!why.empty() || ec) {
+      if (why.empty()) why = ec.message();
       std::filesystem::remove(part, ec);
       throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path, why));
     }

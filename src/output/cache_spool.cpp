@@ -126,10 +126,17 @@ bool CacheSpool::resume(int last_frame) {
 }
 
 void CacheSpool::close_for_reading() {
-  const bool ok = file_ && std::fclose(file_) == 0;
+  if (!file_) throw Error(ErrorKind::kIo, fmt::format("{}: no frame was written", path_));
+  // The last frames are still in the stream's buffer: a full disk shows here, and errno is
+  // read right after the call that failed.
+  const bool flushed = std::fflush(file_) == 0;
+  const int error = flushed ? 0 : errno;
+  const bool closed = std::fclose(file_) == 0;
+  const int close_error = closed ? 0 : errno;
   file_ = nullptr;
-  if (!ok)
-    throw Error(ErrorKind::kIo, fmt::format("{}: write failed (no frame, or a full disk)", path_));
+  if (!flushed || !closed)
+    throw Error(ErrorKind::kIo, fmt::format("{}: write failed: {}", path_,
+                                            std::strerror(flushed ? close_error : error)));
 }
 
 void CacheSpool::remove() {
