@@ -371,6 +371,36 @@ TEST(Cache, ExportOfTornObjFramesGivesTheRunsOwnCaches) {
   }
 }
 
+// An export that fails leaves no spool behind, and a frame of another cloth (fewer vertices
+// than the frame before) is named, with both counts.
+TEST(Cache, AFailedExportNamesTheFrameAndLeavesNoSpool) {
+  const std::string dir = scratch_dir("cache_bad_export");
+  const std::string other = scratch_dir("cache_bad_export_other");
+  ASSERT_EQ(
+      run_cli(fmt::format("run drape --out {} --quiet --frames 4 --set cloth.grid=[6,6]", dir))
+          .code,
+      0);
+  ASSERT_EQ(
+      run_cli(fmt::format("run drape --out {} --quiet --frames 1 --set cloth.grid=[5,5]", other))
+          .code,
+      0);
+  fs::copy_file(other + "/frame_0000.obj", dir + "/frame_0003.obj",
+                fs::copy_options::overwrite_existing);
+  const CliResult r = run_cli(fmt::format("export {} --format pc2,usda", dir));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir + "/frame_0003.obj: 25 vertices, fewer than the 36 of " + dir +
+                          "/frame_0002.obj"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/cloth.spool.part"));
+  EXPECT_FALSE(fs::exists(dir + "/cloth.pc2"));
+  std::ofstream(dir + "/frame_0003.obj") << "v 1 2\n";  // a frame that does not read
+  const CliResult bad = run_cli(fmt::format("export {} --format pc2", dir));
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("frame_0003.obj:1:"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir + "/cloth.spool.part"));
+}
+
 // A killed run leaves its spool; a resumed one cuts it back to the checkpoint and goes on: the
 // caches end as an uninterrupted run's.
 TEST(Cache, ResumedSpoolGivesTheSameFiles) {

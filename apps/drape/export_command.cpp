@@ -59,6 +59,38 @@ void check_cache_sizes(const Settings& settings, std::size_t particles, int fram
 
 namespace {
 
+struct Frame {
+  std::vector<Vec3> positions;
+  std::vector<std::int32_t> triangles;
+  std::vector<float> uv;  // 2 per vertex, from the OBJ's vt lines
+};
+
+// Every OBJ frame into the writer, with the texture coordinates that let it find a torn
+// vertex's source as the run did. A frame with fewer vertices than the one before cannot be of
+// the same run (a cloth gains vertices by tearing and never loses one): Error(kInput).
+void write_frames(const fs::path& dir, const std::vector<int>& frames, const RunRecord& record,
+                  CacheWriter& writer, CacheColliders& colliders) {
+  Progress progress(int(frames.size()), true);
+  Frame frame;
+  int done = 0;
+  std::size_t before = 0;
+  std::string before_path;
+  for (int f : frames) {
+    const std::string path = (dir / frame_file_name(f)).string();
+    read_obj_frame(path, frame.positions, frame.triangles, frame.uv);
+    if (frame.positions.size() < before)
+      throw Error(ErrorKind::kInput,
+                  fmt::format("{}: {} vertices, fewer than the {} of {}: not a frame of the same "
+                              "run (a cloth gains vertices by tearing, never loses one)",
+                              path, frame.positions.size(), before, before_path));
+    const double t = double(f) / double(record.fps);
+    writer.add_frame(t, frame.positions, frame.triangles, frame.uv, colliders.at(t));
+    before = frame.positions.size(), before_path = path;
+    progress.update(++done);
+  }
+  progress.finish();
+}
+
 int export_run(const ExportOptions& o) {
   const fs::path dir(o.dir);
   std::error_code ec;
@@ -88,23 +120,19 @@ int export_run(const ExportOptions& o) {
                                                dir.string()));
   std::vector<Vec3> positions;
   std::vector<std::int32_t> triangles;
-  std::vector<float> uv;  // 2 per vertex: how a torn vertex's source is found, as in the run
   read_obj_frame((dir / frame_file_name(frames.front())).string(), positions, triangles);
   check_cache_sizes(settings, positions.size(), frames.back());
   CacheWriter writer(dir.string(), formats_of(settings.output.caches),
                      double(record.fps) / double(record.every), record.every);
   CacheColliders colliders(settings, ground_half_size(positions));
   fmt::print("drape: exporting {} frames of {} to {}\n", frames.size(), dir.string(), o.formats);
-  Progress progress(int(frames.size()), true);
-  int done = 0;
-  for (int f : frames) {
-    read_obj_frame((dir / frame_file_name(f)).string(), positions, triangles, uv);
-    const double t = double(f) / double(record.fps);
-    writer.add_frame(t, positions, triangles, uv, colliders.at(t));
-    progress.update(++done);
+  try {
+    write_frames(dir, frames, record, writer, colliders);
+    for (const std::string& path : writer.finish()) fmt::print("  wrote:           {}\n", path);
+  } catch (...) {
+    writer.discard();  // a failed export has nothing to resume
+    throw;
   }
-  progress.finish();
-  for (const std::string& path : writer.finish()) fmt::print("  wrote:           {}\n", path);
   return 0;
 }
 

@@ -87,6 +87,9 @@ class CacheWriter {
   // Writes every format's file (atomically: .part, then renamed) and removes the spool;
   // returns the paths written. Throws Error(kIo).
   std::vector<std::string> finish();
+  // Removes the spool if this writer wrote one (a failed export: nothing to resume). Without
+  // it a writer leaves its spool, as a killed run does, for resume().
+  void discard();
 
  private:
   struct Scratch;  // one frame's arrays, reused

@@ -178,6 +178,10 @@ void CacheWriter::add_frame(double time, const std::vector<Vec3>& positions,
   spool_->add(time, w.xyz, w.parents, triangles, uv, colliders);
 }
 
+void CacheWriter::discard() {
+  spool_->discard();
+}
+
 std::vector<std::string> CacheWriter::finish() {
   spool_->close_for_reading();
   std::vector<std::string> written;

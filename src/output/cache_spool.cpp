@@ -55,6 +55,7 @@ void CacheSpool::write_record(const Record& r, const std::vector<std::int32_t>& 
     file_ = std::fopen(path_.c_str(), "wb");
     if (!file_)
       throw Error(ErrorKind::kIo, fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+    wrote_ = true;
   }
   // fwrite of nothing may not be handed a null pointer (an empty vector's data()).
   const auto put = [this](const void* p, std::size_t n) {
@@ -75,7 +76,10 @@ void CacheSpool::add(double time, const std::vector<float>& xyz,
   take_colliders(colliders);
   const std::size_t n = xyz.size() / 3;
   if (n != parent_.size() + parents.size() && !(times_.empty() && parents.empty()))
-    throw Error(ErrorKind::kIo, fmt::format("{}: the cloth lost vertices", path_));
+    throw Error(ErrorKind::kIo,
+                fmt::format("{}: frame {} has {} vertices, fewer than the {} before it: a "
+                            "cloth only gains vertices (by tearing)",
+                            path_, times_.size(), n, parent_.size()));
   if (times_.empty())
     for (std::size_t i = 0; i < n; ++i) parent_.push_back(std::int32_t(i));
   else
@@ -144,6 +148,12 @@ void CacheSpool::remove() {
   file_ = nullptr;
   std::error_code ec;
   std::filesystem::remove(path_, ec);
+}
+
+void CacheSpool::discard() {
+  if (wrote_) remove();
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
 }
 
 void CacheSpool::rewind() {

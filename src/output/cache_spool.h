@@ -38,6 +38,7 @@ class CacheSpool {
   bool resume(int last_frame);
   void close_for_reading();  // flushes; throws Error(kIo) if the spool could not be written
   void remove();             // deletes the spool file
+  void discard();            // deletes it if this spool wrote it (not a killed run's)
 
   // What the formats read.
   double fps() const { return fps_; }
@@ -69,6 +70,7 @@ class CacheSpool {
   int every_;
   std::FILE* file_ = nullptr;
   bool failed_ = false;
+  bool wrote_ = false;  // this spool created the file at path_
   std::vector<double> times_;
   std::vector<std::int32_t> parent_;  // per final vertex: itself, or the vertex it came from
   std::vector<std::int32_t> triangles_;
