@@ -39,6 +39,7 @@ class CacheSpool {
   void close_for_reading();  // flushes; throws Error(kIo) if the spool could not be written
   void flush();              // the records so far on disk; throws Error(kIo)
   void remove();             // deletes the spool file
+  void discard();            // deletes it if this spool wrote it (not a killed run's)
 
   // What the formats read.
   double fps() const { return fps_; }
@@ -70,6 +71,7 @@ class CacheSpool {
   int every_;
   std::FILE* file_ = nullptr;
   bool failed_ = false;
+  bool wrote_ = false;  // this spool created the file at path_
   std::vector<double> times_;
   std::vector<std::int32_t> parent_;  // per final vertex: itself, or the vertex it came from
   std::vector<std::int32_t> triangles_;

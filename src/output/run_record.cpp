@@ -25,6 +25,14 @@ std::string read_text(const std::string& path) {
   return text.str();
 }
 
+// An OBJ frame, streamed (read_obj_file); Error(kIo) when there is no such file.
+detail::TriangleMesh read_frame(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(ErrorKind::kIo, fmt::format("{}: no such file", path));
+  return detail::read_obj_file(path, path);
+}
+
 }  // namespace
 
 void write_run_record(const std::string& path, const RunRecord& r) {
@@ -82,7 +90,21 @@ RunRecord read_run_record(const std::string& path) {
 
 void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
                     std::vector<std::int32_t>& triangles) {
-  detail::TriangleMesh m = detail::parse_obj(read_text(path), path);
+  detail::TriangleMesh m = read_frame(path);
+  positions = std::move(m.positions);
+  triangles = std::move(m.triangles);
+}
+
+void read_obj_frame(const std::string& path, std::vector<Vec3>& positions,
+                    std::vector<std::int32_t>& triangles, std::vector<float>& uv) {
+  detail::TriangleMesh m = read_frame(path);
+  const std::size_t n = m.positions.size();
+  if (m.texcoords.size() == 2 * n) {
+    uv = std::move(m.texcoords);
+  } else {
+    uv.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) uv[2 * i] = float(m.u[i]), uv[2 * i + 1] = float(m.v[i]);
+  }
   positions = std::move(m.positions);
   triangles = std::move(m.triangles);
 }

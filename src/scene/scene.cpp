@@ -82,7 +82,7 @@ std::string fingerprint(const toml::table& root, const Settings& s) {
 void check_readable_asset(TableReader& r, const std::string& key, const std::string& path,
                           const Settings& s) {
   try {
-    (void)read_asset(s.base_dir, path, s.source);
+    check_asset(s.base_dir, path, s.source);
   } catch (const Error& e) {
     r.fail(key, e.what());
   }
