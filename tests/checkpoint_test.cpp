@@ -381,3 +381,26 @@ TEST(Cli, ANegativeCountSaysItsBound) {
 
 }  // namespace
 }  // namespace drape::test
+
+namespace drape::test {
+namespace {
+
+// A checkpoint that cannot be written stops the run after its frame is on disk: the message
+// counts that frame among the complete ones (it said one fewer), and the caches written so far
+// are assembled.
+TEST(Resume, AFailedCheckpointCountsItsFrameAsComplete) {
+  const std::string dir = scratch_dir("resume_failed_checkpoint");
+  std::filesystem::create_directories(dir + "/checkpoint.bin/in-the-way");  // rename fails
+  const CliResult r = run_cli(fmt::format(
+      "run hanging -n 8 --checkpoint-every 3 -q --force --set cloth.grid=[6,6] --format obj,pc2 "
+      "-o {} 2>&1",
+      dir));
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("cannot write the checkpoint"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frames 0 to 3 are complete"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/frame_0003.obj"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/cloth.pc2"));
+}
+
+}  // namespace
+}  // namespace drape::test

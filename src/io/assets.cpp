@@ -64,6 +64,28 @@ void check_asset(const std::string& base_dir, const std::string& relative_path,
     throw Error(ErrorKind::kInput, fmt::format("cannot read mesh file '{}'", asset.file.string()));
 }
 
+void hash_asset(const std::string& base_dir, const std::string& relative_path,
+                const std::string& who, std::uint64_t& h) {
+  const auto fold = [&h](const char* bytes, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ std::uint8_t(bytes[i])) * 1099511628211ull;
+  };
+  const Asset asset = find_asset(base_dir, relative_path, who);
+  if (asset.embedded) {
+    fold(reinterpret_cast<const char*>(asset.embedded->data), asset.embedded->size);
+    return;
+  }
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(asset.file, ec);
+  if (ec || size > kMaxObjBytes) {
+    const std::string text = fmt::format("size {}", ec ? 0 : size);
+    fold(text.data(), text.size());
+    return;
+  }
+  std::ifstream in(asset.file, std::ios::binary);
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) fold(chunk, std::size_t(in.gcount()));
+}
+
 TriangleMesh read_obj_asset(const std::string& base_dir, const std::string& relative_path,
                             const std::string& who) {
   const Asset asset = find_asset(base_dir, relative_path, who);

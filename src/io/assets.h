@@ -4,6 +4,7 @@
 #include "io/obj_reader.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -29,6 +30,10 @@ std::string read_asset(const std::string& base_dir, const std::string& relative_
 // Throws what read_asset would for a missing or unreadable asset, without reading it.
 void check_asset(const std::string& base_dir, const std::string& relative_path,
                  const std::string& who);
+// Folds the asset's bytes into the FNV-1a 64 hash `h`, streamed (nothing held). A file past
+// kMaxObjBytes contributes its size only: reading it is refused anyway.
+void hash_asset(const std::string& base_dir, const std::string& relative_path,
+                const std::string& who, std::uint64_t& h);
 // An OBJ mesh named by a scene, found as read_asset finds it; a file is streamed
 // (read_obj_file), not held. Messages about its text name `relative_path` and the line.
 TriangleMesh read_obj_asset(const std::string& base_dir, const std::string& relative_path,

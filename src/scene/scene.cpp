@@ -74,7 +74,7 @@ std::string fingerprint(const toml::table& root, const Settings& s) {
   for (const ColliderSettings& c : s.colliders) meshes.push_back(c.mesh);
   for (const std::string& m : meshes) {
     hash_bytes(h, "\nmesh " + m + "\n");
-    if (!m.empty()) hash_bytes(h, read_asset(s.base_dir, m, s.source));
+    if (!m.empty()) hash_asset(s.base_dir, m, s.source, h);
   }
   return fmt::format("{:016x}", h);
 }
