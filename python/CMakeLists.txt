@@ -4,7 +4,7 @@ set(DRAPE_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(drape_python MODULE drape_module.cpp sim_binding.cpp library_binding.cpp)
 set_target_properties(drape_python PROPERTIES OUTPUT_NAME _drape
                       LIBRARY_OUTPUT_DIRECTORY ${DRAPE_PYTHON_DIR}/drape)
-target_link_libraries(drape_python PRIVATE drape::drape drape::lab)
+target_link_libraries(drape_python PRIVATE drape::drape drape::lab fmt::fmt)
 
 file(GLOB DRAPE_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/drape/*.py)
 set(drape_python_copies)

@@ -6,6 +6,13 @@
 // 48 N bytes per call, not per read; `positions` returns the same array every time, and it
 // follows the simulation (read it once, it shows the state after later steps). A direct view of
 // the vectors was rejected: a tear or a cut grows them, which would leave a view dangling.
+//
+// Threads. run() steps without the GIL, so another Python thread can call in meanwhile. A tear
+// grows the state's vectors in the middle of a frame, so everything that reads the state (stats,
+// pin_reaction, pick, the arrays, ...) takes the same mutex that each frame's step holds; a
+// reader that finds it taken waits for the frame without the GIL. The lock is per frame, not per
+// run, so a reader sees the state between two frames. A second thread that steps or edits while
+// a run goes on is refused instead (`busy_`): its changes would land at an arbitrary frame.
 // `positions` is read-only (writing it would not move the cloth, and teleporting particles would
 // break the step's caches); `velocities` is writable, and what is written there is the state's
 // at the next step. rest_positions and triangles are read-only mirrors of the model, refreshed
@@ -17,6 +24,8 @@
 
 #include <drape/drape.h>
 
+#include <fmt/format.h>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -33,8 +42,39 @@ py::array read_only_view(const py::array& owner) {
   return view;
 }
 
-// The wrapper: the simulation and its mirrors. `busy_` refuses a second thread on the same
-// simulation (the GIL is released while it steps).
+// Holds `state` for a reader or an edit that has the GIL: if a frame is being stepped, waits for
+// it without the GIL (the stepping thread takes the GIL back between frames).
+class StateLock {
+ public:
+  explicit StateLock(std::mutex& state) : lock_(state, std::try_to_lock) {
+    if (lock_.owns_lock()) return;
+    py::gil_scoped_release release;
+    lock_.lock();
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
+// What a callback returned: None or True goes on, False stops; anything else is refused (a
+// NumPy bool, from a comparison of the arrays, counts as a bool).
+bool keep_going(const py::object& more) {
+  if (more.is_none()) return true;
+  if (PyBool_Check(more.ptr())) return more.ptr() == Py_True;
+  const py::handle type = py::type::handle_of(more);
+  if (py::str(type.attr("__module__")).cast<std::string>() == "numpy" &&
+      py::str(type.attr("__name__")).cast<std::string>().starts_with("bool"))
+    return py::bool_(more);
+  throw py::type_error(
+      "run: the callback must return True, False or None (False stops the run), "
+      "not " +
+      py::repr(more).cast<std::string>() + " (" +
+      py::str(type.attr("__name__")).cast<std::string>() + ")");
+}
+
+// The wrapper: the simulation and its mirrors. `busy_` refuses a second thread that steps or
+// edits the same simulation (the GIL is released while it steps); `state_` is held while the
+// state changes or is read (see "Threads" above).
 class PySimulation {
  public:
   PySimulation(const std::string& scene, const std::vector<std::string>& sets, bool is_text,
@@ -55,23 +95,33 @@ class PySimulation {
       for (int f = 0; f < count; ++f) {
         {
           py::gil_scoped_release release;
+          std::lock_guard<std::mutex> lock(state_);
           sim_->advance_frame();
         }
+        // Ctrl-C: Python's handler only sets a flag; without a callback nothing would look at it.
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
         if (callback.is_none()) continue;
-        refresh();
-        py::object more = callback(py::cast(this, py::return_value_policy::reference));
-        write_back_velocities();
-        if (!more.is_none() && !py::cast<bool>(more)) break;
+        locked_refresh();
+        const py::object more = callback(py::cast(this, py::return_value_policy::reference));
+        {
+          StateLock lock(state_);
+          write_back_velocities();
+        }
+        if (!keep_going(more)) break;
       }
     } catch (...) {
-      refresh();
+      locked_refresh();
       throw;
     }
-    refresh();
+    locked_refresh();
   }
 
-  py::dict stats() const {
-    const FrameStats s = sim_->stats();
+  py::dict stats() {
+    FrameStats s;
+    {
+      StateLock lock(state_);
+      s = sim_->stats();
+    }
     py::dict d;
     d["frame"] = s.frame, d["time"] = s.time, d["kinetic"] = s.kinetic;
     d["potential"] = s.potential, d["elastic"] = s.elastic, d["total"] = s.total;
@@ -86,17 +136,33 @@ class PySimulation {
   template <typename F>
   auto edit(F&& f) {
     Guard guard(busy_);
+    StateLock lock(state_);
     write_back_velocities();
     auto result = f(*sim_);
     refresh();
     return result;
   }
 
-  Simulation& sim() { return *sim_; }
-  const py::array& positions() const { return positions_view_; }
-  const py::array& velocities() const { return velocities_; }
-  const py::array& rest_positions() const { return rest_view_; }
-  const py::array& triangles() const { return triangles_view_; }
+  // A read of the state: f(sim) under the state's lock. f returns a C++ value (the Python object
+  // is made after the lock is let go).
+  template <typename F>
+  auto read(F&& f) {
+    StateLock lock(state_);
+    return f(static_cast<const Simulation&>(*sim_));
+  }
+
+  py::array positions() {
+    return read([this](const Simulation&) { return positions_view_; });
+  }
+  py::array velocities() {
+    return read([this](const Simulation&) { return velocities_; });
+  }
+  py::array rest_positions() {
+    return read([this](const Simulation&) { return rest_view_; });
+  }
+  py::array triangles() {
+    return read([this](const Simulation&) { return triangles_view_; });
+  }
 
  private:
   // Held while stepping or editing; a callback's edits (the same thread) get in again.
@@ -139,6 +205,11 @@ class PySimulation {
     tri_count_ = t;
   }
 
+  void locked_refresh() {
+    StateLock lock(state_);
+    refresh();
+  }
+
   void write_back_velocities() {
     State& s = sim_->mutable_state();
     if (s.vx.size() != count_) return;
@@ -152,38 +223,74 @@ class PySimulation {
   py::array positions_view_, rest_view_, triangles_view_;  // read-only views handed out
   std::size_t count_ = ~std::size_t(0), tri_count_ = 0, tears_seen_ = 0;
   std::recursive_mutex busy_;
+  std::mutex state_;  // held by a frame's step, a read and an edit
 };
 
-Vec3 vec3(const std::array<double, 3>& a) {
+// A point or a direction from Python, refused unless all three coordinates are finite.
+Vec3 finite_vec3(const char* where, const char* what, const std::array<double, 3>& a) {
+  if (!std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
+    throw py::value_error(fmt::format("{}: {} must be three finite numbers, not ({}, {}, {})",
+                                      where, what, a[0], a[1], a[2]));
   return Vec3(a[0], a[1], a[2]);
+}
+
+// A particle index, refused with an IndexError unless the cloth has it.
+void check_particle(const char* where, const Simulation& sim, std::int32_t p) {
+  const std::size_t n = sim.model().particle_count;
+  if (p < 0 || std::size_t(p) >= n)
+    throw py::index_error(
+        fmt::format("{}: particle {} is out of range: the cloth has {} "
+                    "particles, 0 to {}",
+                    where, p, n, std::int64_t(n) - 1));
+}
+
+void check_particles(const char* where, const Simulation& sim,
+                     const std::vector<std::int32_t>& particles) {
+  for (std::int32_t p : particles) check_particle(where, sim, p);
+}
+
+void set_pinned(PySimulation& s, const char* where, const std::vector<std::int32_t>& particles,
+                bool pinned) {
+  s.edit([&](Simulation& sim) {
+    check_particles(where, sim, particles);  // all of them before any is changed
+    for (std::int32_t p : particles) sim.set_pinned(p, pinned);
+    return 0;
+  });
 }
 
 void bind_edits(py::class_<PySimulation>& c) {
   c.def(
        "pin",
        [](PySimulation& s, const std::vector<std::int32_t>& particles) {
-         s.edit([&](Simulation& sim) {
-           for (std::int32_t p : particles) sim.set_pinned(p, true);
-           return 0;
-         });
+         set_pinned(s, "pin", particles, true);
        },
        py::arg("particles"), "holds the particles where they are (as the viewer's x key)")
       .def(
           "unpin",
           [](PySimulation& s, const std::vector<std::int32_t>& particles) {
-            s.edit([&](Simulation& sim) {
-              for (std::int32_t p : particles) sim.set_pinned(p, false);
-              return 0;
-            });
+            set_pinned(s, "unpin", particles, false);
           },
           py::arg("particles"), "frees held particles")
-      .def("is_pinned", [](PySimulation& s, std::int32_t p) { return s.sim().is_pinned(p); })
+      .def("is_pinned",
+           [](PySimulation& s, std::int32_t p) {
+             return s.read([p](const Simulation& sim) {
+               check_particle("is_pinned", sim, p);
+               return sim.is_pinned(p);
+             });
+           })
       .def(
           "move",
           [](PySimulation& s, const std::vector<std::int32_t>& particles,
              const std::array<double, 3>& velocity, double duration) {
+            const Vec3 v = finite_vec3("move", "velocity", velocity);
+            if (!(std::isfinite(duration) && duration >= 0.0))
+              throw py::value_error(
+                  fmt::format("move: duration must be a finite number of seconds, 0 or more, "
+                              "not {}",
+                              duration));
             s.edit([&](Simulation& sim) {
-              sim.move(particles, vec3(velocity), duration);
+              check_particles("move", sim, particles);
+              sim.move(particles, v, duration);
               return 0;
             });
           },
@@ -193,15 +300,18 @@ void bind_edits(py::class_<PySimulation>& c) {
           "cut",
           [](PySimulation& s, const std::array<double, 3>& from, const std::array<double, 3>& to,
              bool at_rest) {
-            return s.edit([&](Simulation& sim) { return sim.cut(vec3(from), vec3(to), at_rest); });
+            const Vec3 a = finite_vec3("cut", "start", from), b = finite_vec3("cut", "end", to);
+            return s.edit([&](Simulation& sim) { return sim.cut(a, b, at_rest); });
           },
           py::arg("start"), py::arg("end"), py::arg("at_rest") = false,
           "cuts along the segment (m); returns the edges cut")
       .def(
           "grab",
           [](PySimulation& s, std::int32_t particle, const std::array<double, 3>& target) {
+            const Vec3 t = finite_vec3("grab", "target", target);
             s.edit([&](Simulation& sim) {
-              sim.grab(particle, vec3(target));
+              check_particle("grab", sim, particle);
+              sim.grab(particle, t);
               return 0;
             });
           },
@@ -229,23 +339,44 @@ void bind_simulation(py::module_& m) {
           "step", [](PySimulation& s) { s.frames(1, py::none()); },
           "one frame: the scene's substeps, then the blow-up check")
       .def("run", &PySimulation::frames, py::arg("frames"), py::arg("callback") = py::none(),
-           "frames frames; callback(sim) after each, and a False return stops the run")
+           "frames frames; callback(sim) after each, returning True or None to go on and False "
+           "to stop; Ctrl-C raises KeyboardInterrupt between frames")
       .def("stats", &PySimulation::stats, "the current frame's stats.csv row, as a dict")
-      .def_property_readonly("time", [](PySimulation& s) { return s.sim().state().time; })
-      .def_property_readonly("frame", [](PySimulation& s) { return s.sim().frame(); })
-      .def_property_readonly("dt", [](PySimulation& s) { return s.sim().dt(); })
-      .def_property_readonly("name", [](PySimulation& s) { return s.sim().settings().name; })
-      .def_property_readonly("grabbed", [](PySimulation& s) { return s.sim().grabbed(); })
+      .def_property_readonly(
+          "time",
+          [](PySimulation& s) {
+            return s.read([](const Simulation& sim) { return sim.state().time; });
+          })
+      .def_property_readonly(
+          "frame",
+          [](PySimulation& s) { return s.read([](const Simulation& sim) { return sim.frame(); }); })
+      .def_property_readonly(
+          "dt",
+          [](PySimulation& s) { return s.read([](const Simulation& sim) { return sim.dt(); }); })
+      .def_property_readonly(
+          "name",
+          [](PySimulation& s) {
+            return s.read([](const Simulation& sim) { return sim.settings().name; });
+          })
+      .def_property_readonly("grabbed",
+                             [](PySimulation& s) {
+                               return s.read([](const Simulation& sim) { return sim.grabbed(); });
+                             })
       .def_property_readonly("positions", &PySimulation::positions)
       .def_property_readonly("velocities", &PySimulation::velocities)
       .def_property_readonly("rest_positions", &PySimulation::rest_positions)
       .def_property_readonly("triangles", &PySimulation::triangles)
-      .def("pin_reaction", [](PySimulation& s) { return arr(s.sim().pin_reaction()); })
+      .def("pin_reaction",
+           [](PySimulation& s) {
+             return s.read([](const Simulation& sim) { return arr(sim.pin_reaction()); });
+           })
       .def(
           "pick",
           [](PySimulation& s, const std::array<double, 3>& origin,
              const std::array<double, 3>& direction) {
-            return s.sim().pick(vec3(origin), vec3(direction));
+            const Vec3 o = finite_vec3("pick", "origin", origin);
+            const Vec3 d = finite_vec3("pick", "direction", direction);
+            return s.read([&](const Simulation& sim) { return sim.pick(o, d); });
           },
           py::arg("origin"), py::arg("direction"),
           "the particle nearest where the ray first meets the cloth, or -1");

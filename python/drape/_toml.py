@@ -8,6 +8,10 @@ import json
 import math
 import re
 
+class ValueTypeError(TypeError):
+    """A value with no TOML form; the message names it (its key) and what was expected."""
+
+
 _BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
@@ -16,8 +20,12 @@ def key(name):
     return name if _BARE.match(name) else json.dumps(name)
 
 
-def value(v):
-    """One TOML value: strings quoted (JSON's escapes are TOML's), floats with all digits."""
+def value(v, where="value"):
+    """One TOML value: strings quoted (JSON's escapes are TOML's), floats with all digits.
+
+    NumPy arrays are written as their lists (a 1-D array as an array of numbers) and NumPy
+    scalars as numbers. `where` names the value in the TypeError a value with no TOML form gets.
+    """
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -31,12 +39,13 @@ def value(v):
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(value(x) for x in v) + "]"
+        return "[" + ", ".join(value(x, f"{where}[{i}]") for i, x in enumerate(v)) + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{key(k)} = {value(x)}" for k, x in v.items()) + "}"
-    if hasattr(v, "item"):  # a NumPy scalar
-        return value(v.item())
-    raise TypeError(f"{type(v).__name__} has no TOML form: {v!r}")
+        return "{" + ", ".join(f"{key(k)} = {value(x, f'{where}.{k}')}" for k, x in v.items()) + "}"
+    if type(v).__module__ == "numpy" and hasattr(v, "tolist"):  # an array or a scalar
+        return value(v.tolist(), where)
+    raise ValueTypeError(f"{where}: a {type(v).__name__} ({v!r}) has no TOML form; expected a "
+                    "number, a string, a bool, a list (or a 1-D NumPy array) or a dict")
 
 
 def _is_table_array(v):
@@ -46,7 +55,7 @@ def _is_table_array(v):
 def _table(d, path, out):
     for k, v in d.items():
         if not isinstance(v, dict) and not _is_table_array(v):
-            out.append(f"{key(k)} = {value(v)}")
+            out.append(f"{key(k)} = {value(v, '.'.join(path + [str(k)]))}")
     for k, v in d.items():
         name = path + [key(k)]
         if isinstance(v, dict):
@@ -70,7 +79,7 @@ def overrides(o):
     if o is None:
         return []
     if isinstance(o, dict):
-        return [f"{k}={value(v)}" for k, v in o.items()]
+        return [f"{k}={value(v, f'override {k}')}" for k, v in o.items()]
     if isinstance(o, (list, tuple)):
         return [str(x) for x in o]
     raise TypeError("overrides: a dict {'key.path': value} or a list of 'key.path=value'")

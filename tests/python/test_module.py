@@ -138,7 +138,7 @@ def test_the_viewers_edits():
     s.move([30], (0.0, 0.0, 1.0), 0.5)
     s.run(3)
     assert s.positions[30, 2] - before[2] == pytest.approx(3 / 60, rel=0.05)
-    with pytest.raises(drape.SceneError):
+    with pytest.raises(IndexError):
         s.pin([10_000])
 
 
@@ -192,3 +192,160 @@ def test_the_lab_returns_dicts():
     assert c["rigidity"] > 0.0 and c["tries"]
     with pytest.raises(drape.SceneError):
         drape.lab.drape("no-such-material")
+
+
+# Reading from another thread while run() steps a scene that tears (the state's vectors grow in
+# the middle of a frame) must neither crash nor change the run. Three runs, since an unguarded
+# read crashes only when it meets a tear; in a subprocess, so that a crash fails this test and
+# no other.
+READ_WHILE_TEARING = """
+import math, threading
+import numpy as np
+import drape
+
+def read_while_running(overrides, frames):
+    alone = drape.Simulation("rip", overrides=overrides)
+    alone.run(frames)
+    s = drape.Simulation("rip", overrides=overrides)
+    start = len(s.positions)
+    failed = []
+    def run():
+        try:
+            s.run(frames)
+        except Exception as e:
+            failed.append(e)
+    worker = threading.Thread(target=run)
+    worker.start()
+    reads, last = 0, 0
+    while worker.is_alive():
+        st = s.stats()
+        assert last <= st["frame"] <= frames and 0 <= st["broken_springs"] < 10 * start, st
+        assert st["pieces"] in (1, 2) and math.isfinite(st["total"]) and st["kinetic"] >= 0, st
+        last = st["frame"]
+        assert all(math.isfinite(x) for x in s.pin_reaction())
+        p = s.positions
+        assert p.shape[1] == 3 and len(p) >= start and np.isfinite(p).all()
+        for x in np.linspace(-0.3, 0.3, 7):  # a ray through the cloth reads all its triangles
+            assert -1 <= s.pick((x, 1.0, 1.0), (0.0, 0.0, -1.0)) < 2 * start  # a tear adds a few
+        s.is_pinned(0), s.frame, s.time, s.triangles
+        reads += 1
+    worker.join()
+    assert not failed, failed
+    assert s.frame == frames and s.stats()["frame"] == frames and len(s.positions) > start
+    assert len(s.rest_positions) == len(s.positions)
+    assert np.array_equal(s.positions, alone.positions)  # the readers changed nothing
+    return reads
+
+reads = [read_while_running({"cloth.grid": [n, n], "simulation.substeps": 40,
+                             "tearing.strength": strength}, 300)
+         for n, strength in ((21, 5.0), (17, 5.0), (21, 10.0))]
+print("reads", min(reads))
+"""
+
+
+def test_reading_from_another_thread_while_a_tearing_run_steps():
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", READ_WHILE_TEARING], capture_output=True,
+                          text=True, timeout=240)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert int(done.stdout.split()[-1]) > 10  # the reader ran during the run
+
+
+def test_ctrl_c_stops_a_run_without_a_callback():
+    import signal
+    import subprocess
+    import sys
+    import time
+    code = ("import drape\n"
+            "s = drape.Simulation('hanging', overrides={'cloth.grid': [20, 20]})\n"
+            "print('running', flush=True)\n"
+            "s.run(1_000_000)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "running"
+        time.sleep(0.5)  # inside run()
+        p.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = p.communicate(timeout=20)
+        assert time.monotonic() - sent < 5.0
+    finally:
+        p.kill()
+    assert p.returncode != 0 and "KeyboardInterrupt" in err
+
+
+def test_a_numpy_array_in_a_dict_scene_is_a_list():
+    import tomllib
+    with open("scenes/hanging.toml", "rb") as f:
+        scene = tomllib.load(f)
+    scene["cloth"]["grid"] = np.array([6, 6])
+    scene["cloth"]["center"] = np.array([0.0, 1.5, 0.0])
+    scene["simulation"]["substeps"] = np.int64(20)
+    a, b = drape.Simulation(scene), drape.Simulation("hanging", overrides=TINY)
+    a.run(3), b.run(3)
+    assert np.array_equal(a.positions, b.positions)
+    s = drape.Simulation("hanging", overrides={"cloth.grid": np.array([5, 5])})
+    assert len(s.positions) == 25
+
+
+def test_a_dict_scene_value_with_no_toml_form_names_its_key():
+    with pytest.raises(drape.SceneError, match=r"cloth\.grid: .*set.*expected a number"):
+        drape.Simulation({"cloth": {"grid": {6, 7}}})
+    with pytest.raises(drape.SceneError, match=r"override cloth\.grid: .*object"):
+        drape.Simulation("hanging", overrides={"cloth.grid": object()})
+
+
+def test_a_callback_must_return_a_bool_or_none():
+    s = drape.Simulation("hanging", overrides=TINY)
+    with pytest.raises(TypeError, match=r"callback must return True, False or None.*not 1 \(int\)"):
+        s.run(5, callback=lambda sim: 1)
+    assert s.frame == 1
+    s.run(5, callback=lambda sim: np.bool_(sim.frame < 3))  # a NumPy bool is a bool
+    assert s.frame == 3
+
+
+def test_non_finite_points_and_negative_durations_are_refused():
+    s = drape.Simulation("hanging", overrides=TINY)
+    nan, inf = float("nan"), float("inf")
+    with pytest.raises(ValueError, match=r"grab: target must be three finite numbers, not \(nan"):
+        s.grab(3, (nan, 0.0, 0.0))
+    assert s.grabbed == -1
+    with pytest.raises(ValueError, match="move: velocity must be three finite numbers"):
+        s.move([3], (0.0, inf, 0.0), 1.0)
+    with pytest.raises(ValueError, match="move: duration must be .* 0 or more, not -1"):
+        s.move([3], (0.0, 0.0, 1.0), -1.0)
+    with pytest.raises(ValueError, match="move: duration .* not nan"):
+        s.move([3], (0.0, 0.0, 1.0), nan)
+    with pytest.raises(ValueError, match="cut: end must be three finite numbers"):
+        s.cut((0.0, 1.5, 0.0), (nan, 1.5, 0.0))
+    with pytest.raises(ValueError, match="pick: direction must be three finite numbers"):
+        s.pick((0.0, 1.5, 1.0), (0.0, 0.0, nan))
+    s.run(3)
+    assert np.isfinite(s.positions).all()
+
+
+def test_a_particle_past_the_end_is_an_index_error():
+    s = drape.Simulation("hanging", overrides=TINY)
+    for call in (lambda: s.pin([10_000]), lambda: s.unpin([36]), lambda: s.is_pinned(-1),
+                 lambda: s.grab(36, (0.0, 0.0, 0.0)), lambda: s.move([40], (0.0, 0.0, 1.0), 1.0)):
+        with pytest.raises(IndexError, match=r"particle -?\d+ is out of range: the cloth has 36 "
+                                             r"particles, 0 to 35"):
+            call()
+    with pytest.raises(IndexError):
+        s.pin([7, 36])
+    assert not s.is_pinned(7)  # nothing is pinned when one index is wrong
+
+
+def test_the_docstrings_examples_run():
+    # Every indented line of the module's docstring is an example; the class's dict example
+    # has only keys the loader knows.
+    import ast
+    import re
+    code = "\n".join(line[4:] for line in drape.__doc__.splitlines() if line.startswith("    "))
+    assert "drape.Simulation({" in code
+    exec(code, {})
+    example = re.search(r"^\s*e\.g\. (\{.*?\})$", drape.Simulation.__doc__, re.S | re.M)
+    assert example, drape.Simulation.__doc__
+    scene = ast.literal_eval(" ".join(example.group(1).split()))
+    drape.Simulation(scene).run(2)
