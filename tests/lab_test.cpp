@@ -182,6 +182,81 @@ TEST(Drape, CliWritesTheShadowAndRefusesToOverwrite) {
   EXPECT_EQ(run_cli("lab drape silk --set material.density=-1 --out " + dir + "/x").code, 2);
 }
 
+// The message of the lab's refusal of a setup, or "" if it is taken.
+template <typename F>
+std::string refusal(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput) << e.what();
+    return e.what();
+  }
+  return "";
+}
+
+// A setup out of range is refused where it enters, naming the parameter, its value and the
+// range, not by the generated scene's keys (cloth.grid, material.drag = inf) or with DC = 1.
+TEST(Drape, SetupsOutOfRangeAreRefusedByName) {
+  auto drape_refusal = [](auto change) {
+    DrapeSetup setup;
+    change(setup);
+    return refusal([&] { (void)drape_test(setup); });
+  };
+  const double nan = std::nan("");
+  const std::string smaller = drape_refusal([](DrapeSetup& s) { s.specimen = 0.1; });
+  EXPECT_NE(smaller.find("lab drape: specimen must be larger than the disk"), std::string::npos)
+      << smaller;
+  EXPECT_NE(smaller.find("specimen 0.1 m, disk 0.18 m"), std::string::npos) << smaller;
+  EXPECT_NE(drape_refusal([](DrapeSetup& s) { s.specimen = 0.18; }).find("larger than the disk"),
+            std::string::npos);
+  const std::string disk = drape_refusal([](DrapeSetup& s) { s.disk = -1.0; });
+  EXPECT_NE(disk.find("disk must be a diameter in metres greater than 0, not -1"),
+            std::string::npos)
+      << disk;
+  for (const double edge : {0.0, nan, 0.5}) {
+    const std::string e = drape_refusal([edge](DrapeSetup& s) { s.edge = edge; });
+    EXPECT_NE(e.find(fmt::format("edge must be from 7.5e-05 m (specimen / 4000) to 0.06 m"
+                                 " (the overhang, (specimen - disk) / 2), not {}",
+                                 edge)),
+              std::string::npos)
+        << e;
+  }
+  const std::string ramp = drape_refusal([nan](DrapeSetup& s) { s.ramp = nan; });
+  EXPECT_NE(ramp.find("ramp must be from 0 to 1000 periods, not nan"), std::string::npos) << ramp;
+  EXPECT_NE(drape_refusal([](DrapeSetup& s) { s.specimen = INFINITY; }).find("specimen must be"),
+            std::string::npos);
+
+  auto cantilever_refusal = [](auto change) {
+    CantileverSetup setup;
+    change(setup);
+    return refusal([&] { (void)cantilever_test(setup); });
+  };
+  const std::string segments = cantilever_refusal([](CantileverSetup& s) { s.segments = 0; });
+  EXPECT_NE(segments.find("lab cantilever: segments must be from 4 to 2000, not 0"),
+            std::string::npos)
+      << segments;
+  const std::string width = cantilever_refusal([nan](CantileverSetup& s) { s.width = nan; });
+  EXPECT_NE(width.find("width must be a strip width in metres above 0 and at most 1, not nan"),
+            std::string::npos)
+      << width;
+  EXPECT_NE(refusal([] { (void)cantilever_scene(CantileverSetup{}, 0.0); }).find("overhang"),
+            std::string::npos);
+}
+
+// `drape lab drape --ramp nan` ran as --ramp 0: CLI11's range lets NaN through.
+TEST(Drape, CliRefusesANonFiniteRampOrEdge) {
+  const std::string dir = scratch_dir("lab_drape_nan");
+  const CliResult ramp = run_cli("lab drape default --ramp nan --out " + dir);
+  EXPECT_EQ(ramp.code, 2) << ramp.output;
+  EXPECT_NE(ramp.output.find("--ramp: must be a number from 0 to 1000, not nan"), std::string::npos)
+      << ramp.output;
+  const CliResult edge = run_cli("lab validate --edge inf --out " + dir);
+  EXPECT_EQ(edge.code, 2) << edge.output;
+  EXPECT_NE(edge.output.find("must be a number from 0.001 to 0.05, not inf"), std::string::npos)
+      << edge.output;
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+
 TEST(Materials, LibraryHasTheFabricsWithSourcesAndSaneValues) {
   const std::vector<MaterialSettings> lib = material_library();
   for (const char* name : {"silk", "cotton-shirting", "cotton-jersey", "denim", "wool", "linen",

@@ -3,6 +3,7 @@
 #include "command.h"
 
 #include <fmt/format.h>
+#include <cmath>
 #include <stdexcept>
 #include <utility>
 
@@ -41,6 +42,24 @@ CLI::Validator at_least(long long least) {
         if (used == 0 || used != text.size())
           return fmt::format("'{}' is not a whole number", text);
         if (value < least) return fmt::format("must be at least {}, not {}", least, text);
+        return "";
+      },
+      "");
+}
+
+CLI::Validator finite_range(double least, double most) {
+  return CLI::Validator(
+      [least, most](std::string& text) -> std::string {
+        double value = 0.0;
+        std::size_t used = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) return fmt::format("'{}' is not a number", text);
+        if (!(std::isfinite(value) && value >= least && value <= most))
+          return fmt::format("must be a number from {} to {}, not {}", least, most, text);
         return "";
       },
       "");

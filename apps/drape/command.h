@@ -28,6 +28,9 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
 // A check for an integer option: at least `least` ("must be at least 1, not 0"), instead of
 // CLI11's ranges, whose messages print the largest double in full.
 CLI::Validator at_least(long long least);
+// A check for a real-valued option: a finite number from `least` to `most` ("must be a number
+// from 0 to 1000, not nan"); CLI11's Range lets NaN through (no comparison with it is false).
+CLI::Validator finite_range(double least, double most);
 // A check for a folder option: its name is not empty.
 CLI::Validator folder_name();
 

@@ -173,8 +173,8 @@ void add_drape(CLI::App& lab) {
   CLI::App* cmd = lab.add_subcommand("drape", "Cusick drape test (BS 5058, ISO 9073-9)");
   cmd->add_option("material", o->material, "library material")->required();
   cmd->add_option("--edge", o->edge, "mesh spacing in metres (default 0.0075)")
-      ->check(CLI::Range(0.001, 0.05));
-  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(CLI::Range(0.0, 1000.0));
+      ->check(finite_range(0.001, 0.05));
+  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(finite_range(0.0, 1000.0));
   cmd->add_option("--out,-o", o->out,
                   "folder for the shadow PNG and final OBJ (default out/lab-drape-MATERIAL)");
   cmd->add_flag("--force,-f", o->force,
@@ -202,8 +202,8 @@ void add_validate(CLI::App& lab) {
   cmd->add_option("--seeds", o->seeds, "seeds 1..N per fabric (default 3)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--edge", o->edge, "mesh spacing in metres (default 0.0075)")
-      ->check(CLI::Range(0.001, 0.05));
-  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(CLI::Range(0.0, 1000.0));
+      ->check(finite_range(0.001, 0.05));
+  cmd->add_option("--ramp", o->ramp, kRampHelp)->check(finite_range(0.0, 1000.0));
   cmd->add_option("--set,-s", o->sets,
                   "override a key of every generated scene, after the fabric's values");
   cmd->add_option("--only", o->only, "run only the fabrics whose name or set name contains NAME");

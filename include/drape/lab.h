@@ -50,6 +50,10 @@ struct CantileverShape {
   int frames = 0;            // frames to rest
 };
 
+// Refuses (Error(kInput), naming the parameter, its value and the valid range) segments outside
+// 4 to 2000, a width that is not a finite number of metres above 0, and weft and bias both set.
+// cantilever_scene and cantilever_test call it first.
+void check_cantilever_setup(const CantileverSetup& setup);
 // The scene of a strip clamped on the platform (x <= 0) with overhang L along +x.
 std::string cantilever_scene(const CantileverSetup& setup, double overhang);
 // Settles that scene and measures the tip. The tip is the mean of the particles at the far end;
@@ -116,6 +120,10 @@ struct DrapeResult {
   std::vector<std::uint8_t> shadow;
 };
 
+// Refuses (Error(kInput), naming the parameter, its value and the valid range) a setup whose
+// specimen, disk, edge, ramp or waviness is not finite or out of range, or whose specimen is
+// not larger than its disk. drape_scene and drape_test call it first.
+void check_drape_setup(const DrapeSetup& setup);
 // The scene of a circular specimen clamped on the support disk (a `shape = "disk"` grid).
 std::string drape_scene(const DrapeSetup& setup);
 // Settles it and measures the drape coefficient and the nodes.

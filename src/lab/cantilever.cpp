@@ -121,8 +121,28 @@ obj = false
 
 }  // namespace
 
+void check_cantilever_setup(const CantileverSetup& setup) {
+  if (setup.segments < 4 || setup.segments > 2000)
+    throw Error(
+        ErrorKind::kInput,
+        fmt::format("lab cantilever: segments must be from 4 to 2000, not {}", setup.segments));
+  if (!(std::isfinite(setup.width) && setup.width > 0.0 && setup.width <= 1.0))
+    throw Error(ErrorKind::kInput,
+                fmt::format("lab cantilever: width must be a strip width in metres above 0 and "
+                            "at most 1, not {}",
+                            setup.width));
+  if (setup.weft && setup.bias)
+    throw Error(ErrorKind::kInput, "lab cantilever: a strip is weft or bias, not both");
+}
+
 // The time step and drag follow the material as run: the library entry with the overrides.
 std::string cantilever_scene(const CantileverSetup& setup, double overhang) {
+  check_cantilever_setup(setup);
+  if (!(std::isfinite(overhang) && overhang > 0.0))
+    throw Error(ErrorKind::kInput,
+                fmt::format("lab cantilever: the overhang must be a length in metres above 0, "
+                            "not {}",
+                            overhang));
   const Settings probe =
       load_scene_text(cantilever_scene_for(setup, overhang, detail::find_material(setup.material)),
                       "<lab cantilever>", "lab-cantilever", "", setup.overrides);
@@ -154,6 +174,7 @@ CantileverShape cantilever_shape(const Settings& scene, double overhang) {
 }
 
 CantileverResult cantilever_test(const CantileverSetup& setup) {
+  check_cantilever_setup(setup);
   CantileverResult r;
   auto scene_for = [&setup](double overhang) {
     return load_scene_text(cantilever_scene(setup, overhang), "<lab cantilever>", "lab-cantilever",

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace drape {
 
@@ -117,7 +118,35 @@ obj = false
 
 }  // namespace
 
+void check_drape_setup(const DrapeSetup& setup) {
+  auto refuse = [](const std::string& what) {
+    throw Error(ErrorKind::kInput, "lab drape: " + what);
+  };
+  for (const auto& [name, value] : {std::pair{"specimen", setup.specimen}, {"disk", setup.disk}})
+    if (!(std::isfinite(value) && value > 0.0))
+      refuse(fmt::format("{} must be a diameter in metres greater than 0, not {}", name, value));
+  if (!(setup.specimen > setup.disk))
+    refuse(fmt::format(
+        "specimen must be larger than the disk (it hangs over the disk's edge): specimen {} m, "
+        "disk {} m",
+        setup.specimen, setup.disk));
+  // At least two cells over the overhang, at most the loader's 4096 particles across.
+  const double coarsest = 0.5 * (setup.specimen - setup.disk), finest = setup.specimen / 4000.0;
+  if (!(std::isfinite(setup.edge) && setup.edge >= finest && setup.edge <= coarsest))
+    refuse(fmt::format(
+        "edge must be from {:.3g} m (specimen / 4000) to {:.3g} m (the overhang, (specimen - "
+        "disk) / 2), not {}",
+        finest, coarsest, setup.edge));
+  if (!(std::isfinite(setup.ramp) && setup.ramp >= 0.0 && setup.ramp <= 1000.0))
+    refuse(fmt::format("ramp must be from 0 to 1000 periods, not {}", setup.ramp));
+  if (!(std::isfinite(setup.waviness) && setup.waviness >= 0.0 &&
+        setup.waviness < 0.5 * (setup.specimen - setup.disk)))
+    refuse(fmt::format("waviness must be from 0 m to less than the overhang ({} m), not {}",
+                       0.5 * (setup.specimen - setup.disk), setup.waviness));
+}
+
 std::string drape_scene(const DrapeSetup& setup) {
+  check_drape_setup(setup);
   const Settings probe =
       load_scene_text(drape_scene_for(setup, detail::find_material(setup.material)), "<lab drape>",
                       "lab-drape", "", setup.overrides);

@@ -349,3 +349,18 @@ def test_the_docstrings_examples_run():
     assert example, drape.Simulation.__doc__
     scene = ast.literal_eval(" ".join(example.group(1).split()))
     drape.Simulation(scene).run(2)
+
+
+def test_the_lab_refuses_a_setup_out_of_range_by_name():
+    with pytest.raises(drape.SceneError, match=r"lab drape: specimen must be larger than the "
+                                               r"disk .*specimen 0\.1 m, disk 0\.18 m"):
+        drape.lab.drape("default", specimen=0.1, disk=0.18)
+    for options, message in (({"edge": 0.0}, "edge must be from .* not 0"),
+                             ({"edge": float("nan")}, "edge must be from .* not nan"),
+                             ({"disk": -1.0}, "disk must be a diameter .* not -1"),
+                             ({"specimen": 0.18}, "specimen must be larger than the disk")):
+        with pytest.raises(drape.SceneError, match=f"lab drape: {message}"):
+            drape.lab.drape("default", **options)
+    with pytest.raises(drape.SceneError, match="lab cantilever: segments must be from 4 to 2000, "
+                                               "not 0"):
+        drape.lab.cantilever("default", segments=0)

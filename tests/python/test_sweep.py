@@ -305,3 +305,16 @@ def test_the_cli_says_what_is_wrong_with_its_files_and_options(tmp_path):
         assert done.returncode == 2, (args, done.stderr)
         assert "Traceback" not in done.stderr and "Exception" not in done.stderr, done.stderr
         assert re.search(f"^drape sweep: error: .*{message}", done.stderr), (args, done.stderr)
+
+
+def test_a_lab_case_out_of_range_is_a_bad_input_row(tmp_path):
+    path = write(tmp_path, """
+        [sweep]
+        kind = "drape"
+        [[case]]
+        specimen = 0.1
+        """)
+    settings, cases = sweep.load(path)
+    row = sweep.run_case("drape", settings, cases[0], str(tmp_path / "case"))
+    assert row["status"] == "bad input"
+    assert "specimen must be larger than the disk" in row["error"]
