@@ -5,7 +5,8 @@ JOBS  ?= $(shell nproc)
 BUILD ?= build
 ASAN  ?= build-asan
 FUZZ  ?= build-fuzz
-# Seconds per fuzz target (fuzz/: the scene loader with overrides, the OBJ reader, run.toml).
+# Seconds per fuzz target (fuzz/: the scene loader with overrides, the OBJ reader, run.toml;
+# scripts/fuzz-sweep.py: the sweep file reader).
 FUZZ_SECONDS ?= 60
 
 .PHONY: all deps deps-test build run test test-release test-sanitize test-fuzz fuzz fuzz-build bench format \

@@ -2,14 +2,16 @@
 # Runs each fuzz target (fuzz/) for a bounded time on a scratch copy of its seed corpus
 # (fuzz/corpus/TARGET), so that a run never grows the repository's corpus. Fails on any crash,
 # sanitizer report, leak or hang (an input that takes over 10 s); the input that did it is kept
-# as BUILD/fuzz-artifacts/TARGET-*. Usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]
+# as BUILD/fuzz-artifacts/TARGET-*. The sweep target is Python (scripts/fuzz-sweep.py, on
+# python/drape/sweep.py's reader, with $PYTHON, /usr/bin/python3 by default; FUZZ_SEED picks
+# its seed, 1 by default). Usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]
 set -uo pipefail
 cd "$(dirname "$0")/.."
 build=${1:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
 seconds=${2:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
 shift 2
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scene obj run_record)
+[ ${#targets[@]} -eq 0 ] && targets=(scene obj run_record sweep)
 
 max_len() {
   case "$1" in
@@ -22,6 +24,18 @@ max_len() {
 failed=0
 passed=0
 for t in "${targets[@]}"; do
+  if [ "$t" = sweep ]; then
+    mkdir -p "$build/fuzz-work" "$build/fuzz-artifacts"
+    rm -f "$build/fuzz-artifacts/sweep-"*
+    if "${PYTHON:-/usr/bin/python3}" scripts/fuzz-sweep.py "$seconds" --seed "${FUZZ_SEED:-1}" \
+        --artifacts "$build/fuzz-artifacts" --work "$build/fuzz-work"; then
+      passed=$((passed + 1))
+    else
+      echo "fuzz: sweep: FAILED; inputs: $(ls "$build/fuzz-artifacts" | grep '^sweep-' | tr '\n' ' ')"
+      failed=$((failed + 1))
+    fi
+    continue
+  fi
   fuzzer="$build/fuzz/${t}_fuzzer"
   [ -x "$fuzzer" ] || { echo "fuzz: $t: $fuzzer is not built" >&2; exit 1; }
   work="$build/fuzz-work/$t"
