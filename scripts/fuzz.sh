@@ -11,11 +11,12 @@ build=${1:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
 seconds=${2:?usage: scripts/fuzz.sh BUILD SECONDS [TARGET...]}
 shift 2
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scene obj run_record sweep)
+[ ${#targets[@]} -eq 0 ] && targets=(scene obj run_record checkpoint sweep)
 
 max_len() {
   case "$1" in
     scene) echo 4096 ;;  # the largest scene with its overrides is about 1.2 KB
+    checkpoint) echo 65536 ;;  # the seeds (small scenes' checkpoints) are 10-40 KB
     obj) echo 4096 ;;    # small meshes: the checks are linear, big files only slow the run
     *) echo 1024 ;;
   esac
