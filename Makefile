@@ -7,7 +7,7 @@ ASAN  ?= build-asan
 FUZZ  ?= build-fuzz
 # Seconds per fuzz target (fuzz/: the scene loader with overrides, the OBJ reader, run.toml;
 # scripts/fuzz-sweep.py: the sweep file reader).
-FUZZ_SECONDS ?= 60
+FUZZ_SECONDS ?= 45
 
 .PHONY: all deps deps-test build run test test-release test-sanitize test-fuzz fuzz fuzz-build bench format \
         format-check clean

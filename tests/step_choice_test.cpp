@@ -4,6 +4,7 @@
 #include "helpers.h"
 
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <fmt/format.h>
 
@@ -25,10 +26,33 @@ TEST(StepChoice, EachSolverPicksAStepForItsKind) {
   EXPECT_LE(symplectic, 160);
   EXPECT_EQ(chosen("drape", "verlet"), symplectic);
   EXPECT_GT(chosen("drape", "explicit-euler"), 10 * symplectic);  // it needs damping to win
-  EXPECT_EQ(chosen("drape", "implicit-euler"), 2);
+  EXPECT_EQ(chosen("hanging", "implicit-euler"), 2);
+  // Self-collision on (drape): steps that move 1 m/s (projective: 4 m/s) cloth at most its
+  // 4 mm thickness.
+  EXPECT_EQ(chosen("drape", "implicit-euler"), 5);
+  EXPECT_EQ(chosen("drape", "projective"), 17);
   EXPECT_EQ(chosen("drape", "xpbd"), 69);  // one sweep per edge across the sheet
   // An integer is kept as written.
   EXPECT_EQ(Simulation(load_scene("drape", {{"simulation.substeps", "7"}})).resolved().substeps, 7);
+}
+
+// The large-step solvers' automatic step keeps self-collision whole: the sheet folding onto
+// itself at 30^2 over a second crosses no triangle pair (at two steps a frame, implicit Euler
+// left 97 crossing pairs and projective 328).
+TEST(StepChoice, TheLargeStepSolversKeepAFoldFromCrossingItself) {
+  if (kSanitized) GTEST_SKIP() << "a second of a 30^2 fold; the release suite runs it";
+  for (const char* solver : {"implicit-euler", "projective"}) {
+    SCOPED_TRACE(solver);
+    Simulation sim(load_scene("fold", {{"simulation.solver", solver},
+                                       {"simulation.substeps", "auto"},
+                                       {"cloth.grid", "[30, 30]"}}));
+    std::size_t worst = 0;
+    for (int f = 0; f < 60; ++f) {
+      sim.advance_frame();
+      worst = std::max(worst, sim.stats().self_intersections);
+    }
+    EXPECT_EQ(worst, 0u);
+  }
 }
 
 TEST(StepChoice, AutoIsTheDefaultAndIsRefusedMisspelt) {

@@ -56,7 +56,7 @@ const SolverEntry kSolvers[] = {
     {{"projective", "backward Euler by local-global steps on a prefactored matrix, large steps",
       true, false, SolverIterations::kLocalGlobal, 3900.0},
      make<Projective>,
-     implicit_substeps},
+     projective_substeps},
 };
 
 }  // namespace

@@ -87,11 +87,35 @@ int xpbd_substeps(const Settings& s, const Model& m) {
   return int(std::clamp(std::ceil(sweeps), 10.0, double(kMostSubsteps)));
 }
 
+namespace {
+
+// Self-collision keeps two layers self_thickness apart by a pass after each step; a step that
+// moves the cloth much further than that lets layers pass through before the pass sees them.
+// With collision.self on, a step moves at most self_thickness at `speed` (m/s).
+int self_collision_substeps(const Settings& s, double speed) {
+  if (!s.collision.self) return 1;
+  return steps_for(1.0 / s.simulation.fps, s.collision.self_thickness / speed);
+}
+
+}  // namespace
+
 // Backward Euler is stable at any step and its friction is exact at one (the incline within
 // 1 %); two steps a frame keep a landing's contact within a step of where it happens and
-// halve its numerical damping at 60 Hz. Below 30 fps, steps of at most 1/60 s.
+// halve its numerical damping at 60 Hz. Below 30 fps, steps of at most 1/60 s. With
+// self-collision, steps that move 1 m/s cloth at most its thickness: `fold` at 30^2 and 50^2
+// and `drape` at 30^2 keep 0 crossing pairs over 90 frames (5 steps a frame at 4 mm), where 2
+// left 97.
 int implicit_substeps(const Settings& s, const Model&) {
-  return std::max(2, steps_for(1.0 / s.simulation.fps, 1.0 / 60.0));
+  return std::max(
+      {2, steps_for(1.0 / s.simulation.fps, 1.0 / 60.0), self_collision_substeps(s, 1.0)});
+}
+
+// Projective: backward Euler's rule, but its iterate, stopped after pd_iterations, moves layers
+// further than the step's solution, so with self-collision the step is for 4 m/s: 17 steps a
+// frame at 4 mm keep `fold` 50^2 and `drape` 30^2 and 70^2 at 0 crossing pairs over 90 frames
+// (5 left 1 066, 10 left 20 on `drape` 30^2).
+int projective_substeps(const Settings& s, const Model& m) {
+  return std::max(implicit_substeps(s, m), self_collision_substeps(s, 4.0));
 }
 
 int choose_substeps(const Settings& settings, const Model& model) {

@@ -16,5 +16,6 @@ int explicit_substeps(const Settings& settings, const Model& model);
 int forward_euler_substeps(const Settings& settings, const Model& model);
 int xpbd_substeps(const Settings& settings, const Model& model);
 int implicit_substeps(const Settings& settings, const Model& model);
+int projective_substeps(const Settings& settings, const Model& model);
 
 }  // namespace drape
