@@ -131,7 +131,9 @@ TEST(Resume, EverySolverKilledAndResumedGivesTheSameFolder) {
       ASSERT_EQ(r.code, 0) << r.output;
       const std::vector<std::string> files = folder_files(whole);
       ASSERT_EQ(folder_files(killed), files);
-      if (render) EXPECT_TRUE(std::count(files.begin(), files.end(), "video.mp4"));
+      if (render) {
+        EXPECT_TRUE(std::count(files.begin(), files.end(), "video.mp4"));
+      }
       for (const std::string& f : files)
         if (f == "stats.csv")
           EXPECT_EQ(physics_columns(killed + "/" + f), physics_columns(whole + "/" + f));
